@@ -1,0 +1,1 @@
+# localizer: module targets are added below.

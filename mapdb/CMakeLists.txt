@@ -1,0 +1,1 @@
+# mapdb: module targets are added below.

@@ -1,0 +1,1 @@
+# proto: module targets are added below.

@@ -1,0 +1,8 @@
+# Test helpers: temporary folders, data locations.
+add_library(rl_test_helpers test_paths.cc)
+target_include_directories(rl_test_helpers PUBLIC ${CMAKE_SOURCE_DIR})
+target_compile_definitions(rl_test_helpers PRIVATE
+  RL_SOURCE_DIR="${RL_SOURCE_DIR}"
+  RL_SHARED_DATA_DIR="${RL_SHARED_DATA_DIR}"
+  RL_BINARY_DIR="${CMAKE_BINARY_DIR}")
+target_link_libraries(rl_test_helpers PUBLIC GTest::gtest)
