@@ -1,0 +1,5 @@
+foreach(dir io radar slam client sim eval app)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
