@@ -1,0 +1,15 @@
+# localizer/app: the command-line entry points; the only place in localizer/ that reads flags.
+# Each subcommand is one file; add it with rl_localizer_command(NAME FILE LIBS...), which also
+# defines RL_HAVE_CMD_<NAME> so that commands.cc lists it.
+add_executable(localizer localizer_main.cc commands.cc)
+target_link_libraries(localizer PRIVATE rl_common)
+
+function(rl_localizer_command name file)
+  string(TOUPPER ${name} upper)
+  string(REPLACE "-" "_" upper ${upper})
+  target_sources(localizer PRIVATE ${file})
+  target_compile_definitions(localizer PRIVATE RL_HAVE_CMD_${upper})
+  target_link_libraries(localizer PRIVATE ${ARGN})
+endfunction()
+
+# Subcommands (one line each):
