@@ -1,1 +1,11 @@
-# mapdb: module targets are added below.
+# mapdb: the landmark map model, tiling, the MapStore interface and its SQLite implementation,
+# import and export. Sees common, the wire API (rl_proto) and SQLite.
+add_library(rl_mapdb
+  landmark.cc
+  landmark_proto.cc
+  tiling.cc
+)
+target_include_directories(rl_mapdb PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(rl_mapdb
+  PUBLIC rl_common rl_proto
+  PRIVATE SQLite::SQLite3 Threads::Threads)
