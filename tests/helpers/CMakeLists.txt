@@ -6,3 +6,7 @@ target_compile_definitions(rl_test_helpers PRIVATE
   RL_SHARED_DATA_DIR="${RL_SHARED_DATA_DIR}"
   RL_BINARY_DIR="${CMAKE_BINARY_DIR}")
 target_link_libraries(rl_test_helpers PUBLIC GTest::gtest)
+
+# Small hand-written drive logs (drive-log I/O tests; usable by every module that reads drives).
+add_library(rl_drive_log_test_helpers drive_log_fixtures.cc)
+target_link_libraries(rl_drive_log_test_helpers PUBLIC rl_test_helpers rl_common)
