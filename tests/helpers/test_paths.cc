@@ -38,7 +38,9 @@ std::string SharedDataDir() {
 
 std::string MakeTempDir(const std::string& prefix) {
   static std::once_flag once;
-  std::call_once(once, [] { std::atexit(RemoveTempDirs); });
+  // The list must be constructed before the atexit handler is registered, so that it is
+  // destroyed after the handler ran (reverse order of registration).
+  std::call_once(once, [] { TempDirs(); std::atexit(RemoveTempDirs); });
   std::string templ = (std::filesystem::temp_directory_path() / (prefix + "_XXXXXX")).string();
   char* made = mkdtemp(templ.data());
   if (made == nullptr) std::abort();

@@ -1,0 +1,9 @@
+# localizer/radar: pure radar processing (odometry after Kellner, calibration, features).
+# Sees rl_common, Eigen, Ceres and CGAL only: no files, clocks, logging or printing.
+add_library(rl_radar
+  # Landmark features (Sec. III-C): aggregation, OPTICS, line MSAC.
+  optics.cc
+  line_msac.cc
+)
+target_include_directories(rl_radar PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(rl_radar PUBLIC rl_common Eigen3::Eigen CGAL::CGAL)

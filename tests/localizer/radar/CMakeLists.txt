@@ -1,0 +1,7 @@
+# Radar module tests.
+rl_add_test(radar_optics_test SOURCES optics_test.cc LIBS rl_radar rl_feature_sklearn_helpers)
+rl_add_test(radar_line_msac_test SOURCES line_msac_test.cc LIBS rl_radar rl_feature_scene_helpers)
+# Radar odometry (Kellner) and calibration.
+rl_add_test(radar_ego_motion_test SOURCES ego_motion_test.cc LIBS rl_radar rl_radar_scene_helpers)
+rl_add_test(radar_odr_test SOURCES odr_test.cc LIBS rl_radar rl_radar_scene_helpers rl_test_helpers)
+rl_add_test(radar_calibration_test SOURCES calibration_test.cc LIBS rl_radar rl_radar_scene_helpers)

@@ -1,0 +1,126 @@
+#include "localizer/radar/optics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <random>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "tests/helpers/feature_scene.h"
+#include "tests/helpers/test_paths.h"
+#include "tests/helpers/feature_scene_sklearn.h"
+
+namespace rl::radar {
+namespace {
+
+using rl::testing::Append;
+using rl::testing::GaussianBlob;
+using rl::testing::UniformClutter;
+
+std::vector<Eigen::Vector2d> BlobsOfDifferentDensity(uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::vector<Eigen::Vector2d> points;
+  Append(GaussianBlob({0.0, 0.0}, 0.1, 40, &rng), &points);    // Dense, like a near pole.
+  Append(GaussianBlob({6.0, 2.0}, 0.4, 30, &rng), &points);    // Sparse, like a far tree.
+  Append(GaussianBlob({-5.0, 4.0}, 0.2, 15, &rng), &points);
+  Append(UniformClutter({-10.0, -10.0}, {10.0, 10.0}, 60, &rng), &points);
+  return points;
+}
+
+TEST(Optics, AgreesWithScikitLearnOnBlobsOfDifferentDensity) {
+  for (uint32_t seed : {1u, 2u, 3u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    ExpectOpticsMatchesScikitLearn(BlobsOfDifferentDensity(seed), 5, 2.0, 0.05);
+  }
+}
+
+TEST(Optics, AgreesWithScikitLearnWithOtherParametersAndDenseClutter) {
+  std::mt19937 rng(7);
+  std::vector<Eigen::Vector2d> points = UniformClutter({0.0, 0.0}, {30.0, 20.0}, 800, &rng);
+  Append(GaussianBlob({10.0, 10.0}, 0.15, 25, &rng), &points);
+  ExpectOpticsMatchesScikitLearn(points, 3, 1.0, 0.1);
+  ExpectOpticsMatchesScikitLearn(points, 8, 3.0, 0.03);
+}
+
+TEST(Optics, SeparatesDenseAndSparseClustersWithXi) {
+  const std::vector<Eigen::Vector2d> points = BlobsOfDifferentDensity(11);
+  OpticsOptions options;
+  const OpticsResult optics = ComputeOptics(points, options);
+  ASSERT_EQ(optics.ordering.size(), points.size());
+  XiOptions xi;
+  const XiClustering clusters = ExtractXiClusters(optics, xi);
+  // Each blob is one cluster of the hierarchy: it holds >= 80 % of the blob and <= 30 % others
+  // (an xi cluster keeps the rising tail of the reachability plot up to the steep up area; the
+  // point features trim it).
+  auto found = [&](int begin, int end) {
+    for (const XiCluster& c : clusters.hierarchy) {
+      int inside = 0, outside = 0;
+      for (int k = c.start; k <= c.end; ++k) {
+        const int i = optics.ordering[k];
+        (i >= begin && i < end ? inside : outside) += 1;
+      }
+      if (inside >= 0.8 * (end - begin) && outside <= 0.3 * (inside + outside)) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(found(0, 40)) << "dense blob";
+  EXPECT_TRUE(found(40, 70)) << "sparse blob";
+  EXPECT_TRUE(found(70, 85)) << "small blob";
+  // Leaf labels never straddle two blobs.
+  for (int label = 0; label < clusters.num_labels; ++label) {
+    std::map<int, int> blobs;
+    for (size_t i = 0; i < points.size(); ++i) {
+      if (clusters.labels[i] == label) ++blobs[i < 40 ? 0 : i < 70 ? 1 : i < 85 ? 2 : 3];
+    }
+    int in_blobs = 0;
+    for (const auto& [blob, count] : blobs) in_blobs += blob < 3 ? 1 : 0;
+    EXPECT_LE(in_blobs, 1) << "label " << label;
+  }
+}
+
+TEST(Optics, IsolatedPointsAreUnreachableAndNotCore) {
+  const std::vector<Eigen::Vector2d> points = {{0, 0}, {10, 0}, {20, 0}};
+  const OpticsResult optics = ComputeOptics(points, OpticsOptions{});
+  EXPECT_EQ(optics.ordering, (std::vector<int>{0, 1, 2}));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_TRUE(std::isinf(optics.reachability_m[i]));
+    EXPECT_TRUE(std::isinf(optics.core_distance_m[i]));
+    EXPECT_EQ(optics.predecessor[i], -1);
+  }
+  const XiClustering clusters = ExtractXiClusters(optics, XiOptions{});
+  EXPECT_EQ(clusters.num_labels, 0);
+  EXPECT_TRUE(ComputeOptics({}, OpticsOptions{}).ordering.empty());
+}
+
+TEST(Optics, ReachabilityIsMaxOfCoreAndDistance) {
+  // Four points on a line 1 m apart, min_samples 2: each core distance is 1 m.
+  const std::vector<Eigen::Vector2d> points = {{0, 0}, {1, 0}, {2, 0}, {3.5, 0}};
+  OpticsOptions options;
+  options.min_samples = 2;
+  options.max_eps_m = 2.0;
+  const OpticsResult optics = ComputeOptics(points, options);
+  EXPECT_EQ(optics.ordering, (std::vector<int>{0, 1, 2, 3}));
+  EXPECT_DOUBLE_EQ(optics.core_distance_m[3], 1.5);
+  EXPECT_DOUBLE_EQ(optics.reachability_m[1], 1.0);
+  EXPECT_DOUBLE_EQ(optics.reachability_m[3], 1.5);
+  EXPECT_EQ(optics.predecessor[3], 2);
+}
+
+TEST(Optics, OptionsRejectBadValues) {
+  OpticsOptions o;
+  o.min_samples = 1;
+  EXPECT_FALSE(o.Validate().ok());
+  o = OpticsOptions{};
+  o.max_eps_m = 0.0;
+  EXPECT_FALSE(o.Validate().ok());
+  XiOptions x;
+  x.xi = 1.0;
+  EXPECT_FALSE(x.Validate().ok());
+  EXPECT_TRUE(OpticsOptions{}.Validate().ok());
+  EXPECT_TRUE(XiOptions{}.Validate().ok());
+}
+
+}  // namespace
+}  // namespace rl::radar
