@@ -4,6 +4,13 @@ add_library(rl_mapdb
   landmark.cc
   landmark_proto.cc
   tiling.cc
+  map_store.cc
+  sqlite_db.cc
+  sqlite_schema.cc
+  sqlite_landmark_row.cc
+  sqlite_map_store.cc
+  sqlite_map_store_internal.cc
+  sqlite_map_store_write.cc
 )
 target_include_directories(rl_mapdb PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rl_mapdb

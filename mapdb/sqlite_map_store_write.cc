@@ -1,0 +1,312 @@
+// The write path of SqliteMapStore: one EditBatch = one transaction = one revision.
+
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "mapdb/landmark_proto.h"
+#include "mapdb/sqlite_db.h"
+#include "mapdb/sqlite_landmark_row.h"
+#include "mapdb/sqlite_map_store.h"
+#include "mapdb/sqlite_map_store_internal.h"
+
+namespace rl::mapdb {
+
+using sqlite::Connection;
+using sqlite::Statement;
+using sqlite::Transaction;
+
+struct SqliteMapStore::WriteState {
+  Revision revision;
+  int64_t num_changes = 0;
+  std::map<TileId, int64_t> tile_delta;                 // Changed tiles: active-count delta.
+  std::map<std::pair<int, int>, int64_t> class_delta;   // (class, state) -> count delta.
+  GeoBox added_bounds = GeoBox::Empty();                // Of newly active geometry.
+};
+
+namespace {
+
+constexpr const char* kLandmarkValues =
+    "source_id = ?1, class = ?2, state = ?3, master_tile = ?4, revision = ?5, content_hash = ?6,"
+    " geometry = ?7, cov_ee_m2 = ?8, cov_en_m2 = ?9, cov_nn_m2 = ?10, source = ?11,"
+    " dataset = ?12, drive_ids = ?13, observation_count = ?14, first_seen_unix_s = ?15,"
+    " last_seen_unix_s = ?16, properties = ?17";
+
+void BindLandmark(const Landmark& l, TileId master, Revision rev, uint64_t hash, Statement* s) {
+  std::string drives;
+  for (size_t i = 0; i < l.provenance.drive_ids.size(); ++i) {
+    if (i > 0) drives += '\n';
+    drives += l.provenance.drive_ids[i];
+  }
+  const std::string geometry = sqlite::EncodeGeometry(l.geometry_wgs84);
+  s->Bind(1, std::string_view(l.provenance.source_id))
+      .Bind(2, int64_t{static_cast<int>(l.landmark_class)})
+      .Bind(3, int64_t{static_cast<int>(l.state)})
+      .Bind(4, static_cast<int64_t>(master.value()))
+      .Bind(5, rev.value())
+      .Bind(6, static_cast<int64_t>(hash))
+      .BindBlob(7, geometry.data(), geometry.size())
+      .Bind(8, l.covariance_en_m2(0, 0))
+      .Bind(9, 0.5 * (l.covariance_en_m2(0, 1) + l.covariance_en_m2(1, 0)))
+      .Bind(10, l.covariance_en_m2(1, 1))
+      .Bind(11, int64_t{static_cast<int>(l.provenance.source)})
+      .Bind(12, std::string_view(l.provenance.dataset))
+      .Bind(13, std::string_view(drives))
+      .Bind(14, l.evidence.observation_count)
+      .Bind(15, l.evidence.first_seen.seconds)
+      .Bind(16, l.evidence.last_seen.seconds)
+      .Bind(17, std::string_view(l.properties_json));
+}
+
+GeoBox BoxOf(const std::vector<LatLon>& g) {
+  GeoBox b = GeoBox::Empty();
+  for (const LatLon& p : g) b.Extend(p);
+  return b;
+}
+
+Status WriteRtree(Connection* c, LandmarkId id, const GeoBox& b) {
+  RL_ASSIGN_OR_RETURN(Statement * s,
+                      c->Prepare("INSERT OR REPLACE INTO landmark_rtree (id, min_lon, max_lon, "
+                                 "min_lat, max_lat) VALUES (?1, ?2, ?3, ?4, ?5)"));
+  s->Bind(1, id.value()).Bind(2, b.min_lon_deg).Bind(3, b.max_lon_deg);
+  s->Bind(4, b.min_lat_deg).Bind(5, b.max_lat_deg);
+  return s->Run();
+}
+
+StatusOr<std::set<TileId>> ReplaceBorderRefs(Connection* c, LandmarkId id,
+                                             const std::set<TileId>& refs) {
+  std::set<TileId> old;
+  RL_ASSIGN_OR_RETURN(Statement * s,
+                      c->Prepare("SELECT tile FROM border_refs WHERE landmark_id = ?1"));
+  s->Bind(1, id.value());
+  while (true) {
+    RL_ASSIGN_OR_RETURN(const bool row, s->Step());
+    if (!row) break;
+    old.insert(TileId(static_cast<uint64_t>(s->Int(0))));
+  }
+  if (old == refs) return std::set<TileId>();
+  RL_ASSIGN_OR_RETURN(s, c->Prepare("DELETE FROM border_refs WHERE landmark_id = ?1"));
+  s->Bind(1, id.value());
+  RL_RETURN_IF_ERROR(s->Run());
+  RL_ASSIGN_OR_RETURN(s, c->Prepare("INSERT INTO border_refs (tile, landmark_id) VALUES (?1, ?2)"));
+  for (TileId t : refs) {
+    s->Reset().Bind(1, static_cast<int64_t>(t.value())).Bind(2, id.value());
+    RL_RETURN_IF_ERROR(s->Run());
+  }
+  std::set<TileId> changed;  // Symmetric difference: these tiles' reference lists changed.
+  for (TileId t : old) if (refs.count(t) == 0) changed.insert(t);
+  for (TileId t : refs) if (old.count(t) == 0) changed.insert(t);
+  return changed;
+}
+
+Status LogChange(Connection* c, LandmarkId id, Revision rev, ChangeOp op,
+                 std::optional<TileId> old_tile, std::optional<TileId> new_tile,
+                 const std::string* old_content) {
+  // Two edits of one landmark in one batch make one history entry: keep the first's "before".
+  RL_ASSIGN_OR_RETURN(
+      Statement * s,
+      c->Prepare("INSERT INTO change_log (landmark_id, revision, op, old_tile, new_tile,"
+                 " old_content) VALUES (?1, ?2, ?3, ?4, ?5, ?6)"
+                 " ON CONFLICT (landmark_id, revision) DO UPDATE SET new_tile = excluded.new_tile,"
+                 " op = CASE WHEN op = 0 THEN 0 ELSE excluded.op END"));
+  s->Bind(1, id.value()).Bind(2, rev.value()).Bind(3, int64_t{static_cast<int>(op)});
+  if (old_tile.has_value()) s->Bind(4, static_cast<int64_t>(old_tile->value())); else s->BindNull(4);
+  if (new_tile.has_value()) s->Bind(5, static_cast<int64_t>(new_tile->value())); else s->BindNull(5);
+  if (old_content != nullptr) s->BindBlob(6, old_content->data(), old_content->size());
+  else s->BindNull(6);
+  return s->Run();
+}
+
+std::string SerializeOld(const Landmark& old) {
+  proto::v1::Landmark pb;
+  ToProto(old, &pb);
+  return pb.SerializeAsString();
+}
+
+double NowUnixSeconds() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+StatusOr<EditResult> SqliteMapStore::Apply(const EditBatch& batch) {
+  if (writer_ == nullptr) {
+    return FailedPreconditionError("map database '" + path_ + "' is open read-only");
+  }
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  Connection* c = writer_.get();
+  RL_ASSIGN_OR_RETURN(auto tx, Transaction::Begin(c, Transaction::Kind::kWrite));
+  RL_ASSIGN_OR_RETURN(const Revision current, internal::ReadRevision(c));
+  WriteState st;
+  st.revision = Revision(current.value() + 1);
+  EditResult result;
+  result.upsert_ids.reserve(batch.upserts.size());
+  for (size_t i = 0; i < batch.upserts.size(); ++i) {
+    Status s = ApplyUpsert(batch.upserts[i], &st, &result);
+    if (!s.ok()) return s.WithContext("upsert " + std::to_string(i));
+  }
+  for (LandmarkId id : batch.retirements) RL_RETURN_IF_ERROR(ApplyRetire(id, &st, &result));
+  if (st.num_changes == 0) {
+    result.revision = current;  // Nothing changed: the transaction rolls back, no new revision.
+    return result;
+  }
+  RL_RETURN_IF_ERROR(FinishWrite(batch, &st));
+  RL_RETURN_IF_ERROR(tx->Commit());
+  result.revision = st.revision;
+  return result;
+}
+
+Status SqliteMapStore::ApplyUpsert(const Landmark& in, WriteState* st, EditResult* result) {
+  Connection* c = writer_.get();
+  RL_RETURN_IF_ERROR(ValidateLandmark(in));
+  const uint64_t hash = ContentHash(in);
+  RL_ASSIGN_OR_RETURN(Statement * find,
+                      c->Prepare(std::string("SELECT content_hash, ") + sqlite::kLandmarkColumns +
+                                 " FROM landmarks WHERE source_id = ?1"));
+  find->Bind(1, std::string_view(in.provenance.source_id));
+  RL_ASSIGN_OR_RETURN(const bool exists, find->Step());
+  std::optional<Landmark> old;
+  if (exists) {
+    if (static_cast<uint64_t>(find->Int(0)) == hash) {
+      result->upsert_ids.push_back(LandmarkId(find->Int(1)));
+      ++result->unchanged;
+      return Status::Ok();
+    }
+    RL_ASSIGN_OR_RETURN(old, sqlite::ReadLandmarkRow(*find, 1));
+  }
+  RL_ASSIGN_OR_RETURN(const TileId master, tiling_.MasterTile(in.geometry_wgs84));
+  const bool active = in.state == LandmarkState::kActive;
+  std::set<TileId> refs;
+  if (active && in.geometry_wgs84.size() > 1) {
+    RL_ASSIGN_OR_RETURN(const std::vector<TileId> touched, tiling_.TilesTouched(in.geometry_wgs84));
+    refs.insert(touched.begin(), touched.end());
+    refs.erase(master);
+  }
+  LandmarkId id;
+  if (old.has_value()) {
+    id = old->id;
+    RL_ASSIGN_OR_RETURN(Statement * s, c->Prepare(std::string("UPDATE landmarks SET ") +
+                                                  kLandmarkValues + " WHERE id = ?18"));
+    BindLandmark(in, master, st->revision, hash, s);
+    s->Bind(18, id.value());
+    RL_RETURN_IF_ERROR(s->Run());
+  } else {
+    RL_ASSIGN_OR_RETURN(
+        Statement * s,
+        c->Prepare("INSERT INTO landmarks (source_id, class, state, master_tile, revision,"
+                   " content_hash, geometry, cov_ee_m2, cov_en_m2, cov_nn_m2, source, dataset,"
+                   " drive_ids, observation_count, first_seen_unix_s, last_seen_unix_s,"
+                   " properties) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13,"
+                   " ?14, ?15, ?16, ?17)"));
+    BindLandmark(in, master, st->revision, hash, s);
+    RL_RETURN_IF_ERROR(s->Run());
+    id = LandmarkId(sqlite3_last_insert_rowid(c->raw()));
+  }
+  const GeoBox box = BoxOf(in.geometry_wgs84);
+  RL_RETURN_IF_ERROR(WriteRtree(c, id, box));
+  if (old.has_value() || !refs.empty()) {
+    RL_ASSIGN_OR_RETURN(const std::set<TileId> changed_refs, ReplaceBorderRefs(c, id, refs));
+    for (TileId t : changed_refs) st->tile_delta[t] += 0;
+  }
+  const bool was_active = old.has_value() && old->state == LandmarkState::kActive;
+  if (was_active) st->tile_delta[old->master_tile] -= 1;
+  if (active) {
+    st->tile_delta[master] += 1;
+    st->added_bounds.Extend(LatLon{box.min_lat_deg, box.min_lon_deg});
+    st->added_bounds.Extend(LatLon{box.max_lat_deg, box.max_lon_deg});
+  }
+  if (old.has_value()) {
+    st->class_delta[{static_cast<int>(old->landmark_class), static_cast<int>(old->state)}] -= 1;
+  }
+  st->class_delta[{static_cast<int>(in.landmark_class), static_cast<int>(in.state)}] += 1;
+  const ChangeOp op = !old.has_value() ? ChangeOp::kAdd
+                      : in.state == LandmarkState::kRetired ? ChangeOp::kRetire
+                                                            : ChangeOp::kModify;
+  const std::string old_content = old.has_value() ? SerializeOld(*old) : std::string();
+  RL_RETURN_IF_ERROR(LogChange(c, id, st->revision, op,
+                               was_active ? std::optional<TileId>(old->master_tile) : std::nullopt,
+                               active ? std::optional<TileId>(master) : std::nullopt,
+                               old.has_value() ? &old_content : nullptr));
+  ++st->num_changes;
+  if (old.has_value()) ++result->modified; else ++result->added;
+  result->upsert_ids.push_back(id);
+  return Status::Ok();
+}
+
+Status SqliteMapStore::ApplyRetire(LandmarkId id, WriteState* st, EditResult* result) {
+  Connection* c = writer_.get();
+  RL_ASSIGN_OR_RETURN(Statement * find,
+                      c->Prepare(std::string("SELECT ") + sqlite::kLandmarkColumns +
+                                 " FROM landmarks WHERE id = ?1"));
+  find->Bind(1, id.value());
+  RL_ASSIGN_OR_RETURN(const bool exists, find->Step());
+  if (!exists) return NotFoundError("retire: landmark " + std::to_string(id.value()) + " not found");
+  RL_ASSIGN_OR_RETURN(const Landmark old, sqlite::ReadLandmarkRow(*find));
+  if (old.state == LandmarkState::kRetired) return Status::Ok();
+  Landmark retired = old;
+  retired.state = LandmarkState::kRetired;
+  RL_ASSIGN_OR_RETURN(Statement * s,
+                      c->Prepare("UPDATE landmarks SET state = ?1, revision = ?2, content_hash = ?3"
+                                 " WHERE id = ?4"));
+  s->Bind(1, int64_t{static_cast<int>(LandmarkState::kRetired)}).Bind(2, st->revision.value());
+  s->Bind(3, static_cast<int64_t>(ContentHash(retired))).Bind(4, id.value());
+  RL_RETURN_IF_ERROR(s->Run());
+  RL_ASSIGN_OR_RETURN(const std::set<TileId> changed_refs, ReplaceBorderRefs(c, id, {}));
+  for (TileId t : changed_refs) st->tile_delta[t] += 0;
+  const bool was_active = old.state == LandmarkState::kActive;
+  if (was_active) st->tile_delta[old.master_tile] -= 1;
+  st->class_delta[{static_cast<int>(old.landmark_class), static_cast<int>(old.state)}] -= 1;
+  st->class_delta[{static_cast<int>(old.landmark_class),
+                   static_cast<int>(LandmarkState::kRetired)}] += 1;
+  const std::string old_content = SerializeOld(old);
+  RL_RETURN_IF_ERROR(LogChange(c, id, st->revision, ChangeOp::kRetire,
+                               was_active ? std::optional<TileId>(old.master_tile) : std::nullopt,
+                               std::nullopt, &old_content));
+  ++st->num_changes;
+  ++result->retired;
+  return Status::Ok();
+}
+
+Status SqliteMapStore::FinishWrite(const EditBatch& batch, WriteState* st) {
+  Connection* c = writer_.get();
+  RL_ASSIGN_OR_RETURN(Statement * s,
+                      c->Prepare("INSERT INTO revisions (revision, time_unix_s, author, comment,"
+                                 " num_changes) VALUES (?1, ?2, ?3, ?4, ?5)"));
+  s->Bind(1, st->revision.value()).Bind(2, NowUnixSeconds()).Bind(3, std::string_view(batch.author));
+  s->Bind(4, std::string_view(batch.comment)).Bind(5, st->num_changes);
+  RL_RETURN_IF_ERROR(s->Run());
+  RL_ASSIGN_OR_RETURN(
+      s, c->Prepare("INSERT INTO tiles (id, revision, num_landmarks) VALUES (?1, ?2, max(?3, 0))"
+                    " ON CONFLICT (id) DO UPDATE SET revision = excluded.revision,"
+                    " num_landmarks = num_landmarks + ?3"));
+  for (const auto& [tile, delta] : st->tile_delta) {
+    s->Reset().Bind(1, static_cast<int64_t>(tile.value())).Bind(2, st->revision.value());
+    s->Bind(3, delta);
+    RL_RETURN_IF_ERROR(s->Run());
+  }
+  RL_ASSIGN_OR_RETURN(
+      s, c->Prepare("INSERT INTO class_counts (class, state, count) VALUES (?1, ?2, ?3)"
+                    " ON CONFLICT (class, state) DO UPDATE SET count = count + excluded.count"));
+  for (const auto& [key, delta] : st->class_delta) {
+    if (delta == 0) continue;
+    s->Reset().Bind(1, int64_t{key.first}).Bind(2, int64_t{key.second}).Bind(3, delta);
+    RL_RETURN_IF_ERROR(s->Run());
+  }
+  if (!st->added_bounds.IsEmpty()) {
+    RL_ASSIGN_OR_RETURN(std::optional<GeoBox> bounds, internal::ReadBounds(c));
+    GeoBox b = bounds.value_or(GeoBox::Empty());
+    b.Extend(LatLon{st->added_bounds.min_lat_deg, st->added_bounds.min_lon_deg});
+    b.Extend(LatLon{st->added_bounds.max_lat_deg, st->added_bounds.max_lon_deg});
+    char text[160];
+    std::snprintf(text, sizeof(text), "%.17g,%.17g,%.17g,%.17g", b.min_lon_deg, b.min_lat_deg,
+                  b.max_lon_deg, b.max_lat_deg);
+    RL_ASSIGN_OR_RETURN(s, c->Prepare("INSERT OR REPLACE INTO meta (key, value) VALUES ('bounds', ?1)"));
+    s->Bind(1, std::string_view(text));
+    RL_RETURN_IF_ERROR(s->Run());
+  }
+  return Status::Ok();
+}
+
+}  // namespace rl::mapdb

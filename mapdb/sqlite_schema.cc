@@ -1,0 +1,189 @@
+#include "mapdb/sqlite_schema.h"
+
+#include <chrono>
+
+namespace rl::mapdb::sqlite {
+namespace {
+
+// Version 1: the landmark map with revisions and change history.
+constexpr const char* kSchema1 = R"sql(
+CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL) WITHOUT ROWID;
+
+-- One row per committed write: the global map revision.
+CREATE TABLE revisions (
+  revision INTEGER PRIMARY KEY,
+  time_unix_s REAL NOT NULL,
+  author TEXT NOT NULL,
+  comment TEXT NOT NULL,
+  num_changes INTEGER NOT NULL
+);
+
+-- Current content of every landmark, all states. geometry: little-endian float64 pairs
+-- (lat_deg, lon_deg) per vertex. master_tile: mapdb/tiling.h id (< 2^49, fits int64).
+CREATE TABLE landmarks (
+  id INTEGER PRIMARY KEY,
+  source_id TEXT NOT NULL UNIQUE,
+  class INTEGER NOT NULL,
+  state INTEGER NOT NULL,
+  master_tile INTEGER NOT NULL,
+  revision INTEGER NOT NULL,
+  content_hash INTEGER NOT NULL,
+  geometry BLOB NOT NULL,
+  cov_ee_m2 REAL NOT NULL,
+  cov_en_m2 REAL NOT NULL,
+  cov_nn_m2 REAL NOT NULL,
+  source INTEGER NOT NULL,
+  dataset TEXT NOT NULL,
+  drive_ids TEXT NOT NULL,          -- Newline-separated.
+  observation_count INTEGER NOT NULL,
+  first_seen_unix_s REAL NOT NULL,
+  last_seen_unix_s REAL NOT NULL,
+  properties TEXT NOT NULL          -- JSON object.
+);
+CREATE INDEX landmarks_by_tile ON landmarks(master_tile);
+
+-- Landmark counts per class and state, kept by every write so map statistics need no scan.
+CREATE TABLE class_counts (
+  class INTEGER NOT NULL,
+  state INTEGER NOT NULL,
+  count INTEGER NOT NULL,
+  PRIMARY KEY (class, state)
+) WITHOUT ROWID;
+
+-- Spatial index over the WGS84 bounding box of each landmark (rowid = landmarks.id).
+CREATE VIRTUAL TABLE landmark_rtree USING rtree(id, min_lon, max_lon, min_lat, max_lat);
+
+-- Tiles that hold or held content. revision: last revision that changed the tile.
+CREATE TABLE tiles (
+  id INTEGER PRIMARY KEY,
+  revision INTEGER NOT NULL,
+  num_landmarks INTEGER NOT NULL    -- Active master landmarks.
+);
+
+-- Active landmarks passing through a tile other than their master tile.
+CREATE TABLE border_refs (
+  tile INTEGER NOT NULL,
+  landmark_id INTEGER NOT NULL,
+  PRIMARY KEY (tile, landmark_id)
+) WITHOUT ROWID;
+CREATE INDEX border_refs_by_landmark ON border_refs(landmark_id);
+
+-- The change history: what each revision did to each landmark. old_tile / new_tile: the master
+-- tile while the landmark was active before / after the change (NULL when not active). Changes
+-- since a revision for a tile are computed from it (SqliteMapStore::GetTileChanges).
+-- old_content: the serialized rl.proto.v1.Landmark before the change (NULL for an add), so a
+-- change can be reverted.
+CREATE TABLE change_log (
+  landmark_id INTEGER NOT NULL,
+  revision INTEGER NOT NULL,
+  op INTEGER NOT NULL,
+  old_tile INTEGER,
+  new_tile INTEGER,
+  old_content BLOB,
+  PRIMARY KEY (landmark_id, revision)
+) WITHOUT ROWID;
+CREATE INDEX change_log_by_new_tile ON change_log(new_tile, revision) WHERE new_tile IS NOT NULL;
+CREATE INDEX change_log_by_old_tile ON change_log(old_tile, revision) WHERE old_tile IS NOT NULL;
+)sql";
+
+// Version 2: durable fleet observations and reviewed change proposals (used by the fleet-merge
+// feature; nothing writes them yet).
+constexpr const char* kSchema2 = R"sql(
+CREATE TABLE observation_batches (
+  batch_id TEXT PRIMARY KEY,
+  vehicle_id TEXT NOT NULL,
+  drive_id TEXT NOT NULL,
+  start_unix_s REAL NOT NULL,
+  end_unix_s REAL NOT NULL,
+  received_unix_s REAL NOT NULL,
+  map_revision INTEGER NOT NULL,
+  payload BLOB NOT NULL             -- Serialized rl.proto.v1.ObservationBatch.
+);
+CREATE INDEX observation_batches_by_drive ON observation_batches(drive_id);
+
+CREATE TABLE change_proposals (
+  id INTEGER PRIMARY KEY,
+  kind INTEGER NOT NULL,            -- rl.proto.v1.ChangeKind
+  status INTEGER NOT NULL,          -- rl.proto.v1.ChangeStatus
+  landmark_id INTEGER,
+  before BLOB,                      -- Serialized rl.proto.v1.Landmark.
+  after BLOB,
+  evidence BLOB NOT NULL,           -- Serialized rl.proto.v1.ChangeEvidence.
+  created_unix_s REAL NOT NULL,
+  applied_revision INTEGER,
+  reverted_revision INTEGER
+);
+CREATE INDEX change_proposals_by_status ON change_proposals(status, id);
+
+CREATE TABLE proposal_batches (
+  proposal_id INTEGER NOT NULL,
+  batch_id TEXT NOT NULL,
+  PRIMARY KEY (proposal_id, batch_id)
+) WITHOUT ROWID;
+
+CREATE TABLE decisions (
+  id INTEGER PRIMARY KEY,
+  proposal_id INTEGER NOT NULL,
+  verdict INTEGER NOT NULL,         -- rl.proto.v1.Verdict
+  operator TEXT NOT NULL,
+  comment TEXT NOT NULL,
+  decided_unix_s REAL NOT NULL
+);
+CREATE INDEX decisions_by_proposal ON decisions(proposal_id);
+)sql";
+
+double NowUnixSeconds() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+const std::vector<Migration>& Migrations() {
+  static const std::vector<Migration> kMigrations = {
+      {1, "landmarks, tiles, revisions, change history, R*Tree", kSchema1},
+      {2, "fleet observations, change proposals, decisions", kSchema2},
+  };
+  return kMigrations;
+}
+
+int LatestSchemaVersion() { return Migrations().back().version; }
+
+StatusOr<int> ReadSchemaVersion(Connection* c) {
+  RL_ASSIGN_OR_RETURN(Statement * exists,
+                      c->Prepare("SELECT count(*) FROM sqlite_master WHERE type = 'table' AND "
+                                 "name = 'schema_version'"));
+  RL_ASSIGN_OR_RETURN(bool row, exists->Step());
+  RL_CHECK(row);
+  if (exists->Int(0) == 0) return 0;
+  RL_ASSIGN_OR_RETURN(Statement * s, c->Prepare("SELECT coalesce(max(version), 0) FROM schema_version"));
+  RL_ASSIGN_OR_RETURN(row, s->Step());
+  RL_CHECK(row);
+  return static_cast<int>(s->Int(0));
+}
+
+Status Migrate(Connection* c) {
+  RL_RETURN_IF_ERROR(c->Exec(
+      "CREATE TABLE IF NOT EXISTS schema_version (version INTEGER PRIMARY KEY, "
+      "applied_unix_s REAL NOT NULL, summary TEXT NOT NULL)"));
+  RL_ASSIGN_OR_RETURN(const int current, ReadSchemaVersion(c));
+  if (current > LatestSchemaVersion()) {
+    return FailedPreconditionError("map database '" + c->path() + "' has schema version " +
+                                   std::to_string(current) + ", newer than this program's " +
+                                   std::to_string(LatestSchemaVersion()));
+  }
+  for (const Migration& m : Migrations()) {
+    if (m.version <= current) continue;
+    RL_ASSIGN_OR_RETURN(auto tx, Transaction::Begin(c, Transaction::Kind::kWrite));
+    RL_RETURN_IF_ERROR(c->Exec(m.sql).WithContext("migration " + std::to_string(m.version)));
+    RL_ASSIGN_OR_RETURN(Statement * s,
+                        c->Prepare("INSERT INTO schema_version (version, applied_unix_s, summary) "
+                                   "VALUES (?1, ?2, ?3)"));
+    s->Bind(1, int64_t{m.version}).Bind(2, NowUnixSeconds()).Bind(3, std::string_view(m.summary));
+    RL_RETURN_IF_ERROR(s->Run());
+    RL_RETURN_IF_ERROR(tx->Commit());
+  }
+  return Status::Ok();
+}
+
+}  // namespace rl::mapdb::sqlite
