@@ -51,8 +51,14 @@ bool ParseInt64(std::string_view text, int64_t* out) {
 }
 
 void AppendShortestDouble(double value, std::string* out) {
-  char buf[32];
-  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), value);
+  // Shortest round-trip digits; plain decimal notation (0.0004, not 4e-04) for ordinary
+  // magnitudes, so that files stay readable by eye and by tools that dislike exponents.
+  char buf[400];
+  const double magnitude = std::abs(value);
+  const bool plain = magnitude == 0.0 || (magnitude >= 1e-5 && magnitude < 1e16);
+  const auto [ptr, ec] =
+      plain ? std::to_chars(buf, buf + sizeof(buf), value, std::chars_format::fixed)
+            : std::to_chars(buf, buf + sizeof(buf), value);
   RL_CHECK(ec == std::errc());
   out->append(buf, ptr);
 }
