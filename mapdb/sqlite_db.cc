@@ -142,17 +142,25 @@ StatusOr<Statement*> Connection::Prepare(const std::string& sql) {
   return raw;
 }
 
+void Connection::ResetAll() {
+  for (auto& [sql, stmt] : cache_) stmt->Reset();
+}
+
 StatusOr<std::unique_ptr<Transaction>> Transaction::Begin(Connection* c, Kind kind) {
   RL_RETURN_IF_ERROR(c->Exec(kind == Kind::kWrite ? "BEGIN IMMEDIATE" : "BEGIN"));
   return std::unique_ptr<Transaction>(new Transaction(c));
 }
 
 Transaction::~Transaction() {
-  if (!done_) c_->Exec("ROLLBACK");
+  if (!done_) {
+    c_->ResetAll();
+    c_->Exec("ROLLBACK");
+  }
 }
 
 Status Transaction::Commit() {
   done_ = true;
+  c_->ResetAll();
   return c_->Exec("COMMIT");
 }
 

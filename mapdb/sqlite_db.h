@@ -62,6 +62,9 @@ class Connection {
   Status Exec(const std::string& sql);
   // A cached prepared statement, reset and ready to bind. Stays valid while the connection lives.
   StatusOr<Statement*> Prepare(const std::string& sql);
+  // Resets every cached statement. A statement left on a row keeps its read snapshot (and, in
+  // WAL mode, blocks checkpoints past it), so every transaction and read lease ends with this.
+  void ResetAll();
 
   sqlite3* raw() const { return db_; }
   const std::string& path() const { return path_; }

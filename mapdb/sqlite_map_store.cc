@@ -28,7 +28,9 @@ class SqliteMapStore::ReaderLease {
   ReaderLease(ReaderLease&& o) noexcept : store_(o.store_), reader_(std::move(o.reader_)) {}
   ReaderLease& operator=(ReaderLease&&) = delete;
   ~ReaderLease() {
-    if (reader_ != nullptr) store_->ReleaseReader(std::move(reader_));
+    if (reader_ == nullptr) return;
+    reader_->connection->ResetAll();  // Ends any implicit read transaction.
+    store_->ReleaseReader(std::move(reader_));
   }
   Connection* connection() const { return reader_->connection.get(); }
   sqlite::TileFrameCache* frames() const { return &reader_->frames; }

@@ -1,0 +1,5 @@
+rl_add_test(mapdb_tiling_test SOURCES tiling_test.cc LIBS rl_mapdb)
+rl_add_test(mapdb_landmark_proto_test SOURCES landmark_proto_test.cc LIBS rl_mapdb_test_helpers)
+rl_add_test(mapdb_sqlite_map_store_test SOURCES sqlite_map_store_test.cc
+            LIBS rl_mapdb_test_helpers SQLite::SQLite3 Threads::Threads)
+rl_add_test(mapdb_tile_changes_test SOURCES tile_changes_test.cc LIBS rl_mapdb_test_helpers)

@@ -1,0 +1,342 @@
+#include "mapdb/sqlite_map_store.h"
+
+#include <sqlite3.h>
+
+#include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "mapdb/sqlite_schema.h"
+#include "tests/helpers/mapdb_fixtures.h"
+#include "tests/helpers/test_paths.h"
+
+namespace rl::mapdb {
+namespace {
+
+using ::rl::testing::kHamburgLat;
+using ::rl::testing::kHamburgLon;
+using ::rl::testing::MakeLine;
+using ::rl::testing::MakePoint;
+using ::rl::testing::MakeTempStore;
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string RunCommand(const std::string& cmd) {
+  std::string out;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
+  pclose(p);
+  return out;
+}
+
+TEST(SqliteMapStore, MigratesAnEmptyFileToTheLatestSchema) {
+  std::string path;
+  auto store = MakeTempStore(&path);
+  EXPECT_EQ(store->SchemaVersion(), sqlite::LatestSchemaVersion());
+  EXPECT_EQ(store->GetRevision().value(), Revision(0));
+  const MapInfo info = store->GetMapInfo().value();
+  EXPECT_EQ(info.landmark_count, 0);
+  EXPECT_FALSE(info.bounds.has_value());
+  EXPECT_EQ(info.tile_level, Tiling::kDefaultLevel);
+  store.reset();
+  // The sqlite3 tool sees every migration, WAL mode and the R*Tree.
+  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT group_concat(version) FROM schema_version'"),
+            "1,2\n");
+  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'PRAGMA journal_mode'"), "wal\n");
+  EXPECT_NE(RunCommand("sqlite3 " + path + " .schema").find("USING rtree"), std::string::npos);
+  // Reopening migrates nothing and keeps the level even when another one is asked for.
+  MapStoreOptions other;
+  other.tile_level = 14;
+  auto again = OpenMapStore(path, other).value();
+  EXPECT_EQ(again->tiling().level(), Tiling::kDefaultLevel);
+}
+
+TEST(SqliteMapStore, RefusesANewerSchemaAndAMissingFileWhenReadOnly) {
+  std::string path;
+  MakeTempStore(&path).reset();
+  ASSERT_EQ(RunCommand("sqlite3 " + path +
+                       " \"INSERT INTO schema_version VALUES (99, 0, 'future')\" && echo ok"),
+            "ok\n");
+  const auto newer = OpenMapStore(path);
+  ASSERT_FALSE(newer.ok());
+  EXPECT_EQ(newer.status().code(), Status::Code::kFailedPrecondition);
+  EXPECT_NE(newer.status().message().find("99"), std::string::npos);
+  MapStoreOptions ro;
+  ro.read_only = true;
+  EXPECT_EQ(OpenMapStore(path + ".missing", ro).status().code(), Status::Code::kNotFound);
+  EXPECT_FALSE(OpenMapStore("postgresql://host/db").ok());
+}
+
+TEST(SqliteMapStore, UpsertGetAndTileContent) {
+  auto store = MakeTempStore();
+  EditBatch batch;
+  batch.author = "test";
+  batch.upserts.push_back(MakePoint("osm:node/1", LandmarkClass::kPole, kHamburgLat, kHamburgLon));
+  batch.upserts.push_back(MakePoint("osm:node/2", LandmarkClass::kTree, kHamburgLat + 0.0001, kHamburgLon));
+  const EditResult r = store->Apply(batch).value();
+  EXPECT_EQ(r.revision, Revision(1));
+  EXPECT_EQ(r.added, 2);
+  ASSERT_EQ(r.upsert_ids.size(), 2u);
+
+  const Landmark pole = store->GetLandmark(r.upsert_ids[0]).value();
+  EXPECT_EQ(pole.provenance.source_id, "osm:node/1");
+  EXPECT_EQ(pole.revision, Revision(1));
+  EXPECT_EQ(pole.master_tile, store->tiling().TileFor(LatLon{kHamburgLat, kHamburgLon}).value());
+  ASSERT_EQ(pole.geometry_in_tile_m.size(), 1u);
+  // The tile frame is centred on the tile: coordinates within half a tile (~182 m).
+  EXPECT_LT(pole.geometry_in_tile_m[0].cwiseAbs().maxCoeff(), 190.0);
+  EXPECT_EQ(store->GetLandmarkBySourceId("osm:node/2").value().id, r.upsert_ids[1]);
+  EXPECT_EQ(store->GetLandmark(LandmarkId(999)).status().code(), Status::Code::kNotFound);
+
+  const Tile tile = store->GetTile(pole.master_tile).value();
+  EXPECT_EQ(tile.revision, Revision(1));
+  ASSERT_EQ(tile.landmarks.size(), 2u);
+  EXPECT_EQ(tile.landmarks[0].id, r.upsert_ids[0]);
+  EXPECT_TRUE(tile.bounds.Contains(tile.landmarks[0].geometry_wgs84[0]));
+
+  const MapInfo info = store->GetMapInfo().value();
+  EXPECT_EQ(info.revision, Revision(1));
+  EXPECT_EQ(info.landmark_count, 2);
+  EXPECT_EQ(info.active_per_class[static_cast<int>(LandmarkClass::kPole)], 1);
+  EXPECT_EQ(info.active_per_class[static_cast<int>(LandmarkClass::kTree)], 1);
+  EXPECT_EQ(info.tile_count, 1);
+  ASSERT_TRUE(info.bounds.has_value());
+  EXPECT_TRUE(info.bounds->Contains(LatLon{kHamburgLat, kHamburgLon}));
+}
+
+TEST(SqliteMapStore, ReUpsertingTheSameContentChangesNothing) {
+  auto store = MakeTempStore();
+  EditBatch batch;
+  batch.upserts.push_back(MakePoint("osm:node/1", LandmarkClass::kPole, kHamburgLat, kHamburgLon));
+  const EditResult first = store->Apply(batch).value();
+  const EditResult second = store->Apply(batch).value();
+  EXPECT_EQ(second.revision, first.revision);
+  EXPECT_EQ(second.unchanged, 1);
+  EXPECT_EQ(second.added + second.modified, 0);
+  EXPECT_EQ(second.upsert_ids, first.upsert_ids);
+  EXPECT_EQ(store->GetRevisionsSince(Revision(0), 10).value().size(), 1u);
+  batch.upserts[0].properties_json = R"({"highway":"street_lamp"})";
+  const EditResult third = store->Apply(batch).value();
+  EXPECT_EQ(third.revision, Revision(2));
+  EXPECT_EQ(third.modified, 1);
+  const std::vector<ChangeRecord> history = store->GetLandmarkHistory(first.upsert_ids[0]).value();
+  ASSERT_EQ(history.size(), 2u);
+  EXPECT_EQ(history[0].op, ChangeOp::kAdd);
+  EXPECT_EQ(history[1].op, ChangeOp::kModify);
+}
+
+TEST(SqliteMapStore, InvalidBatchIsRejectedWhole) {
+  auto store = MakeTempStore();
+  EditBatch batch;
+  batch.upserts.push_back(MakePoint("osm:node/1", LandmarkClass::kPole, kHamburgLat, kHamburgLon));
+  batch.upserts.push_back(MakePoint("osm:node/2", LandmarkClass::kPole, std::nan(""), kHamburgLon));
+  const StatusOr<EditResult> r = store->Apply(batch);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("upsert 1"), std::string::npos);
+  EXPECT_NE(r.status().message().find("osm:node/2"), std::string::npos);
+  EXPECT_EQ(store->GetRevision().value(), Revision(0));
+  EXPECT_EQ(store->GetLandmarkBySourceId("osm:node/1").status().code(), Status::Code::kNotFound);
+  EditBatch retire;
+  retire.retirements.push_back(LandmarkId(5));
+  EXPECT_EQ(store->Apply(retire).status().code(), Status::Code::kNotFound);
+}
+
+TEST(SqliteMapStore, BboxQueryFiltersByAreaClassAndState) {
+  auto store = MakeTempStore();
+  EditBatch batch;
+  for (int i = 0; i < 50; ++i) {
+    const double lat = kHamburgLat + 0.0002 * (i % 10);
+    const double lon = kHamburgLon + 0.0003 * (i / 10);
+    batch.upserts.push_back(MakePoint("p" + std::to_string(i),
+                                      i % 2 ? LandmarkClass::kTree : LandmarkClass::kPole, lat, lon));
+  }
+  batch.upserts.push_back(MakeLine("w", LandmarkClass::kWall,
+                                   {LatLon{kHamburgLat - 0.001, kHamburgLon - 0.001},
+                                    LatLon{kHamburgLat - 0.0005, kHamburgLon + 0.0001}}));
+  const EditResult r = store->Apply(batch).value();
+  LandmarkQuery q;
+  q.bbox = GeoBox{kHamburgLon - 0.00001, kHamburgLat - 0.00001, kHamburgLon + 0.00031,
+                  kHamburgLat + 0.00041};  // i%10 in 0..2, i/10 in 0..1: 6 points.
+  EXPECT_EQ(store->QueryLandmarks(q).value().landmarks.size(), 6u);
+  q.classes = {LandmarkClass::kTree};  // Odd i: 1 and 11.
+  EXPECT_EQ(store->QueryLandmarks(q).value().landmarks.size(), 2u);
+  q.classes = {};
+  q.max_results = 4;
+  const LandmarkList limited = store->QueryLandmarks(q).value();
+  EXPECT_EQ(limited.landmarks.size(), 4u);
+  EXPECT_TRUE(limited.truncated);
+  // The wall's box reaches into a box that holds none of its vertices.
+  LandmarkQuery wq;
+  wq.bbox = GeoBox{kHamburgLon - 0.0006, kHamburgLat - 0.0008, kHamburgLon - 0.0004, kHamburgLat - 0.0007};
+  const LandmarkList walls = store->QueryLandmarks(wq).value();
+  ASSERT_EQ(walls.landmarks.size(), 1u);
+  EXPECT_EQ(walls.landmarks[0].provenance.source_id, "w");
+  // Retired landmarks leave answers unless asked for.
+  EditBatch retire;
+  retire.retirements.push_back(r.upsert_ids[0]);
+  ASSERT_TRUE(store->Apply(retire).ok());
+  q.max_results = 100;
+  EXPECT_EQ(store->QueryLandmarks(q).value().landmarks.size(), 5u);
+  q.include_inactive = true;
+  EXPECT_EQ(store->QueryLandmarks(q).value().landmarks.size(), 6u);
+  EXPECT_FALSE(store->QueryLandmarks(LandmarkQuery{GeoBox{1, 1, 0, 0}, {}, false, 10}).ok());
+}
+
+TEST(SqliteMapStore, WallAcrossBordersIsServedOnceAndReferencedByTheOtherTiles) {
+  auto store = MakeTempStore();
+  const Tiling& tiling = store->tiling();
+  const TileId home = tiling.TileFor(LatLon{kHamburgLat, kHamburgLon}).value();
+  const GeoBox b = tiling.Bounds(home);
+  const double lat = 0.5 * (b.min_lat_deg + b.max_lat_deg);
+  const double w = b.max_lon_deg - b.min_lon_deg;
+  EditBatch batch;
+  batch.upserts.push_back(MakeLine("wall", LandmarkClass::kWall,
+                                   {LatLon{lat, b.min_lon_deg + 0.2 * w},
+                                    LatLon{lat, b.max_lon_deg + 0.5 * w}}));
+  const LandmarkId id = store->Apply(batch).value().upsert_ids[0];
+  const Landmark wall = store->GetLandmark(id).value();
+  const std::vector<TileId> touched = tiling.TilesTouched(wall.geometry_wgs84).value();
+  ASSERT_EQ(touched.size(), 2u);
+  int served = 0, referenced = 0;
+  for (TileId t : touched) {
+    const Tile tile = store->GetTile(t).value();
+    served += static_cast<int>(tile.landmarks.size());
+    for (const BorderRef& ref : tile.border_refs) {
+      EXPECT_EQ(ref.landmark_id, id);
+      EXPECT_EQ(ref.master_tile, wall.master_tile);
+      ++referenced;
+    }
+  }
+  EXPECT_EQ(served, 1);
+  EXPECT_EQ(referenced, 1);
+  // Tiles covering the area list both.
+  EXPECT_EQ(store->TilesInBox(b, 100).value().size(), 2u);
+}
+
+TEST(SqliteMapStore, TileIdErrorsDistinguishMalformedFromEmpty) {
+  auto store = MakeTempStore();
+  EXPECT_EQ(store->GetTile(TileId(12)).status().code(), Status::Code::kInvalidArgument);
+  const TileId empty = store->tiling().TileFor(LatLon{0.0, 0.0}).value();
+  EXPECT_EQ(store->GetTile(empty).status().code(), Status::Code::kNotFound);
+  EXPECT_EQ(store->GetTileChanges(empty, Revision(5)).status().code(), Status::Code::kOutOfRange);
+  EXPECT_EQ(store->TilesInBox(GeoBox{-10, -10, 10, 10}, 1000).status().code(),
+            Status::Code::kResourceExhausted);
+}
+
+TEST(SqliteMapStore, ReadOnlyStoreNeverWritesTheFile) {
+  std::string path;
+  {
+    auto store = MakeTempStore(&path);
+    EditBatch batch;
+    batch.upserts.push_back(MakePoint("a", LandmarkClass::kPole, kHamburgLat, kHamburgLon));
+    ASSERT_TRUE(store->Apply(batch).ok());
+  }  // Closing checkpoints the WAL into the main file.
+  const std::string before = ReadFile(path);
+  {
+    MapStoreOptions ro;
+    ro.read_only = true;
+    auto store = OpenMapStore(path, ro).value();
+    const TileId t = store->tiling().TileFor(LatLon{kHamburgLat, kHamburgLon}).value();
+    for (int i = 0; i < 20; ++i) {
+      ASSERT_TRUE(store->GetTile(t).ok());
+      ASSERT_TRUE(store->GetMapInfo().ok());
+      ASSERT_TRUE(store->GetTileChanges(t, Revision(0)).ok());
+    }
+    EditBatch batch;
+    batch.upserts.push_back(MakePoint("b", LandmarkClass::kPole, kHamburgLat, kHamburgLon));
+    EXPECT_EQ(store->Apply(batch).status().code(), Status::Code::kFailedPrecondition);
+  }
+  EXPECT_EQ(ReadFile(path), before);
+  // A read connection refuses writes even through raw SQL.
+  auto conn = sqlite::Connection::Open(path, /*read_only=*/true, /*create=*/false).value();
+  EXPECT_FALSE(conn->Exec("DELETE FROM landmarks").ok());
+}
+
+TEST(SqliteMapStore, ManyThreadsReadWhileOneWrites) {
+  auto store = MakeTempStore();
+  const TileId t = store->tiling().TileFor(LatLon{kHamburgLat, kHamburgLon}).value();
+  {
+    EditBatch batch;
+    batch.upserts.push_back(MakePoint("seed", LandmarkClass::kPole, kHamburgLat, kHamburgLon));
+    ASSERT_TRUE(store->Apply(batch).ok());
+  }
+  std::atomic<bool> stop{false};
+  std::atomic<int> failures{0}, reads{0};
+  std::vector<std::thread> readers;
+  for (int k = 0; k < 6; ++k) {
+    readers.emplace_back([&] {
+      Revision last(0);
+      while (!stop) {
+        StatusOr<Tile> tile = store->GetTile(t);
+        if (!tile.ok() || tile->revision < last ||
+            static_cast<int64_t>(tile->landmarks.size()) != tile->revision.value()) {
+          ++failures;  // Each revision adds one landmark: a snapshot must agree with itself.
+        } else {
+          last = tile->revision;
+        }
+        ++reads;
+      }
+    });
+  }
+  for (int i = 0; i < 40; ++i) {
+    EditBatch batch;
+    batch.upserts.push_back(MakePoint("p" + std::to_string(i), LandmarkClass::kPole,
+                                      kHamburgLat + 1e-6 * i, kHamburgLon));
+    ASSERT_TRUE(store->Apply(batch).ok());
+  }
+  stop = true;
+  for (std::thread& th : readers) th.join();
+  EXPECT_EQ(failures.load(), 0);
+  EXPECT_GT(reads.load(), 40);
+  EXPECT_EQ(store->GetTile(t).value().landmarks.size(), 41u);
+}
+
+TEST(SqliteMapStore, QueryAgreesWithTheSqlite3Tool) {
+  std::string path;
+  auto store = MakeTempStore(&path);
+  EditBatch batch;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.004, 0.004);
+  for (int i = 0; i < 300; ++i) {
+    batch.upserts.push_back(MakePoint("p" + std::to_string(i), LandmarkClass::kPole,
+                                      kHamburgLat + u(rng), kHamburgLon + u(rng)));
+  }
+  ASSERT_TRUE(store->Apply(batch).ok());
+  const TileId t = store->tiling().TileFor(LatLon{kHamburgLat, kHamburgLon}).value();
+  const Tile tile = store->GetTile(t).value();
+  std::string ours;
+  for (const Landmark& l : tile.landmarks) ours += std::to_string(l.id.value()) + "\n";
+  const std::string theirs = RunCommand(
+      "sqlite3 " + path + " 'SELECT id FROM landmarks WHERE master_tile = " +
+      std::to_string(t.value()) + " AND state = 0 ORDER BY id'");
+  EXPECT_EQ(ours, theirs);
+  EXPECT_GT(tile.landmarks.size(), 10u);
+  // The bbox query against the R*Tree queried by the tool (a box with a margin: the tool sees
+  // float32 boxes, so only landmarks well inside or outside are compared).
+  LandmarkQuery q;
+  q.bbox = GeoBox{kHamburgLon - 0.002, kHamburgLat - 0.001, kHamburgLon + 0.001, kHamburgLat + 0.002};
+  const LandmarkList list = store->QueryLandmarks(q).value();
+  char sql[512];
+  std::snprintf(sql, sizeof(sql),
+                "SELECT count(*) FROM landmark_rtree WHERE max_lon >= %.9f AND min_lon <= %.9f "
+                "AND max_lat >= %.9f AND min_lat <= %.9f",
+                q.bbox.min_lon_deg, q.bbox.max_lon_deg, q.bbox.min_lat_deg, q.bbox.max_lat_deg);
+  const int tool_count = std::atoi(RunCommand("sqlite3 " + path + " '" + sql + "'").c_str());
+  EXPECT_NEAR(static_cast<int>(list.landmarks.size()), tool_count, 1);
+  EXPECT_GT(tool_count, 20);
+}
+
+}  // namespace
+}  // namespace rl::mapdb
