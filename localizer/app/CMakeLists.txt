@@ -13,3 +13,4 @@ function(rl_localizer_command name file)
 endfunction()
 
 # Subcommands (one line each):
+rl_localizer_command(validate-drive cmd_validate_drive.cc rl_io)

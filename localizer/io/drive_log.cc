@@ -11,7 +11,8 @@ StatusOr<DriveLog> DriveLog::Open(const std::string& dir) {
   }
   DriveLog log;
   log.dir_ = dir;
-  RL_ASSIGN_OR_RETURN(log.info_, ReadDriveInfo(dir));
+  while (log.dir_.size() > 1 && log.dir_.back() == '/') log.dir_.pop_back();
+  RL_ASSIGN_OR_RETURN(log.info_, ReadDriveInfo(log.dir_));
   for (const Stream s : kAllStreams) {
     log.present_[static_cast<int>(s)] = std::filesystem::is_regular_file(log.PathOf(s), ec);
   }
