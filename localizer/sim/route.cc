@@ -1,0 +1,207 @@
+#include "localizer/sim/route.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <string>
+#include <utility>
+
+#include "common/se2.h"
+#include "localizer/sim/rng.h"
+
+namespace rl::sim {
+namespace {
+
+struct Graph {
+  std::vector<Eigen::Vector2d> vertex_m;
+  std::vector<std::vector<std::pair<int, int>>> adjacent;  // (vertex, road).
+};
+
+Graph BuildUndirectedGraph(const World& world) {
+  Graph g;
+  std::map<std::pair<int64_t, int64_t>, int> index;  // Quantised position (cm) -> vertex.
+  auto vertex_of = [&](const Eigen::Vector2d& p) {
+    const auto key = std::make_pair(static_cast<int64_t>(std::llround(p.x() * 100.0)),
+                                    static_cast<int64_t>(std::llround(p.y() * 100.0)));
+    auto it = index.find(key);
+    if (it != index.end()) return it->second;
+    const int v = static_cast<int>(g.vertex_m.size());
+    index.emplace(key, v);
+    g.vertex_m.push_back(p);
+    g.adjacent.emplace_back();
+    return v;
+  };
+  for (size_t r = 0; r < world.roads.size(); ++r) {
+    const auto& pts = world.roads[r].points_m;
+    for (size_t i = 1; i < pts.size(); ++i) {
+      const int a = vertex_of(pts[i - 1]), b = vertex_of(pts[i]);
+      if (a == b) continue;
+      g.adjacent[a].emplace_back(b, static_cast<int>(r));
+      g.adjacent[b].emplace_back(a, static_cast<int>(r));
+    }
+  }
+  return g;
+}
+
+// Removes vertices of degree < 2 until none is left (the graph's 2-core).
+std::vector<bool> TwoCore(const Graph& g) {
+  std::vector<bool> alive(g.vertex_m.size(), true);
+  std::vector<int> degree(g.vertex_m.size());
+  std::vector<int> queue;
+  for (size_t v = 0; v < g.vertex_m.size(); ++v) {
+    degree[v] = static_cast<int>(g.adjacent[v].size());
+    if (degree[v] < 2) queue.push_back(static_cast<int>(v));
+  }
+  while (!queue.empty()) {
+    const int v = queue.back();
+    queue.pop_back();
+    if (!alive[v]) continue;
+    alive[v] = false;
+    for (const auto& [w, road] : g.adjacent[v]) {
+      if (alive[w] && --degree[w] < 2) queue.push_back(w);
+    }
+  }
+  return alive;
+}
+
+RoutePoint MakePoint(const World& world, const Eigen::Vector2d& p, int road, bool junction) {
+  const Road& r = world.roads[road];
+  RoutePoint rp;
+  rp.position_m = p;
+  rp.speed_limit_mps = r.speed_limit_mps;
+  rp.lane_offset_m = r.two_way ? std::min(1.75, 0.25 * r.width_m) : 0.0;
+  rp.road_width_m = r.width_m;
+  rp.junction = junction;
+  rp.lane_markings = r.lane_markings;
+  rp.road = road;
+  return rp;
+}
+
+double TurnAngle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+  const Eigen::Vector2d u = b - a, w = c - b;
+  return std::abs(WrapAngle(std::atan2(w.y(), w.x()) - std::atan2(u.y(), u.x())));
+}
+
+StatusOr<std::vector<RoutePoint>> WalkUndirected(const World& world, const RouteOptions& options) {
+  const Graph g = BuildUndirectedGraph(world);
+  const std::vector<bool> alive = TwoCore(g);
+  std::vector<int> starts;
+  for (size_t v = 0; v < alive.size(); ++v) {
+    if (alive[v]) starts.push_back(static_cast<int>(v));
+  }
+  if (starts.empty()) {
+    return FailedPreconditionError("world '" + world.name + "': the road network has no cycle to drive on");
+  }
+  Rng rng(options.seed, 0x70757465ull);
+  int prev = -1, cur = starts[rng.UniformInt(static_cast<int>(starts.size()))];
+  int prev_road = -1;
+  std::vector<RoutePoint> route;
+  double length = 0.0;
+  while (length < options.min_length_m) {
+    std::vector<std::pair<int, int>> next;
+    for (const auto& e : g.adjacent[cur]) {
+      if (alive[e.first] && e.first != prev) next.push_back(e);
+    }
+    if (next.empty()) {  // Cannot happen in a 2-core except on parallel edges; turn back.
+      for (const auto& e : g.adjacent[cur]) {
+        if (alive[e.first]) next.push_back(e);
+      }
+    }
+    int live_degree = 0;
+    for (const auto& e : g.adjacent[cur]) live_degree += alive[e.first] ? 1 : 0;
+    std::pair<int, int> choice = next.front();
+    if (next.size() > 1) {
+      std::vector<double> w(next.size());
+      double sum = 0.0;
+      for (size_t k = 0; k < next.size(); ++k) {
+        const double turn = prev < 0 ? 0.0 : TurnAngle(g.vertex_m[prev], g.vertex_m[cur], g.vertex_m[next[k].first]);
+        w[k] = turn > 2.6 ? 1e-3 : std::exp(-options.straightness * turn / M_PI);
+        sum += w[k];
+      }
+      double u = rng.Uniform() * sum;
+      for (size_t k = 0; k < next.size(); ++k) {
+        u -= w[k];
+        if (u <= 0.0 || k + 1 == next.size()) {
+          choice = next[k];
+          break;
+        }
+      }
+    }
+    const int road = choice.second;
+    route.push_back(MakePoint(world, g.vertex_m[cur], prev_road >= 0 ? prev_road : road, live_degree >= 3));
+    if (!route.empty() && route.size() > 1) {
+      length += (route.back().position_m - route[route.size() - 2].position_m).norm();
+    }
+    prev = cur;
+    cur = choice.first;
+    prev_road = road;
+  }
+  route.push_back(MakePoint(world, g.vertex_m[cur], prev_road, false));
+  return route;
+}
+
+StatusOr<std::vector<RoutePoint>> WalkDirected(const World& world, const RouteOptions& options) {
+  const int n = static_cast<int>(world.roads.size());
+  if (n == 0) return FailedPreconditionError("world '" + world.name + "' has no roads");
+  std::vector<std::vector<int>> successors(n);
+  for (int a = 0; a < n; ++a) {
+    if (world.roads[a].points_m.size() < 2) continue;
+    for (int b = 0; b < n; ++b) {
+      if (a == b || world.roads[b].points_m.size() < 2) continue;
+      if ((world.roads[a].points_m.back() - world.roads[b].points_m.front()).norm() < 0.5) {
+        successors[a].push_back(b);
+      }
+    }
+  }
+  // Prune lanelets that lead nowhere, so the walk does not end early; keep all when nothing
+  // cyclic remains.
+  std::vector<bool> alive(n, true);
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int a = 0; a < n; ++a) {
+      if (!alive[a]) continue;
+      bool has = false;
+      for (int b : successors[a]) has = has || alive[b];
+      if (!has) {
+        alive[a] = false;
+        changed = true;
+      }
+    }
+  }
+  bool any = std::find(alive.begin(), alive.end(), true) != alive.end();
+  if (!any) alive.assign(n, true);
+  std::vector<int> starts;
+  for (int a = 0; a < n; ++a) {
+    if (alive[a] && world.roads[a].points_m.size() >= 2) starts.push_back(a);
+  }
+  if (starts.empty()) return FailedPreconditionError("world '" + world.name + "' has no drivable lanelet");
+  Rng rng(options.seed, 0x70757465ull);
+  int cur = starts[rng.UniformInt(static_cast<int>(starts.size()))];
+  std::vector<RoutePoint> route;
+  double length = 0.0;
+  while (length < options.min_length_m) {
+    const auto& pts = world.roads[cur].points_m;
+    std::vector<int> next;
+    for (int b : successors[cur]) {
+      if (alive[b]) next.push_back(b);
+    }
+    for (size_t i = route.empty() ? 0 : 1; i < pts.size(); ++i) {
+      RoutePoint rp = MakePoint(world, pts[i], cur, i + 1 == pts.size() && next.size() > 1);
+      rp.lane_offset_m = 0.0;  // A lanelet centreline is the lane centre already.
+      if (!route.empty()) length += (rp.position_m - route.back().position_m).norm();
+      route.push_back(rp);
+    }
+    if (next.empty()) break;  // End of the network: the drive stops here.
+    cur = next[rng.UniformInt(static_cast<int>(next.size()))];
+  }
+  return route;
+}
+
+}  // namespace
+
+StatusOr<std::vector<RoutePoint>> PlanRoute(const World& world, const RouteOptions& options) {
+  if (world.roads.empty()) return FailedPreconditionError("world '" + world.name + "' has no roads");
+  return world.directed_roads ? WalkDirected(world, options) : WalkUndirected(world, options);
+}
+
+}  // namespace rl::sim

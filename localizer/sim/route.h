@@ -1,0 +1,39 @@
+#pragma once
+
+// Route planning on the world's roads: a road graph from the centrelines and a deterministic
+// random walk along it (per seed) that is long enough for the requested drive.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/status.h"
+#include "localizer/sim/world.h"
+
+namespace rl::sim {
+
+// One vertex of the planned route (on the road centreline, before the lane offset).
+struct RoutePoint {
+  Eigen::Vector2d position_m = Eigen::Vector2d::Zero();
+  double speed_limit_mps = 13.9;
+  double lane_offset_m = 0.0;      // Drive this far right of the centreline.
+  double road_width_m = 7.0;
+  bool junction = false;           // Three or more roads meet here.
+  bool lane_markings = false;
+  int road = -1;                   // Index into World::roads.
+};
+
+struct RouteOptions {
+  double min_length_m = 1000.0;    // Walk until the route is at least this long.
+  uint64_t seed = 1;
+  // Preference for going straight at junctions: weight exp(-straightness * |turn| / pi).
+  double straightness = 1.5;
+};
+
+// Undirected worlds: a random walk on the 2-core of the road graph (dead ends, e.g. roads cut
+// at the extract's edge, are pruned, so the walk never needs a U-turn). Directed worlds: a walk
+// along successor lanelets. Fails when the world has no drivable cycle or road.
+StatusOr<std::vector<RoutePoint>> PlanRoute(const World& world, const RouteOptions& options);
+
+}  // namespace rl::sim
