@@ -2,7 +2,9 @@
 add_library(rl_io
   csv_reader.cc
   csv_writer.cc
+  field_codecs.cc
   stream_formats.cc
+  output_formats.cc
   stream_io.cc
   drive_info_io.cc
   drive_log.cc

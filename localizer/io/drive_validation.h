@@ -41,7 +41,8 @@ struct DriveValidation {
   std::optional<std::string> map_path;
   int64_t map_features = -1;              // -1: not read.
   int64_t map_skipped_features = 0;
-  std::vector<Status> errors;             // drive.json, then the first error of each stream, then the map.
+  // drive.json's error, or the first error of each stream, then the map's.
+  std::vector<Status> errors;
 
   bool ok() const { return errors.empty(); }
   // Time span over all streams present, if any rows were read.

@@ -253,13 +253,15 @@ TEST(RoundTrip, WriterRejectsWhatTheFormatCannotHold) {
   p.source = "graph";
   p.T_map_vehicle = SE2(std::nan(""), 0.0, 0.0);
   EXPECT_THAT(writer->Write(p).message(),
-              ::testing::HasSubstr("poses.csv: row 2 (line 3): column 'east': NaN cannot be written"));
+              ::testing::HasSubstr("poses.csv: row 2 (line 3): column 'east': NaN cannot be "
+                                   "written"));
   p.T_map_vehicle = SE2(1.0, 0.0, 0.0);
   ASSERT_TRUE(writer->Write(p).ok());
   ASSERT_TRUE(writer->Close().ok());
   // The rejected rows left nothing behind.
   EXPECT_EQ(ReadFileOrDie(dir + "/poses.csv"),
-            "t,east,north,yaw,cov_ee,cov_en,cov_nn,cov_yy,source\n1,0,0,0,,,,,\n2,1,0,0,,,,,graph\n");
+            "t,east,north,yaw,cov_ee,cov_en,cov_nn,cov_yy,source\n"
+            "1,0,0,0,,,,,\n2,1,0,0,,,,,graph\n");
 
   auto features = FeatureWriter::Open(dir + "/features.csv", std::vector<std::string>{"sigma"});
   ASSERT_TRUE(features.ok());
