@@ -1,0 +1,5 @@
+if(TARGET rl_server_test_helpers)
+  rl_add_test(client_tile_client_test
+    SOURCES tile_client_test.cc
+    LIBS rl_client rl_server_test_helpers rl_mapdb rl_test_helpers)
+endif()
