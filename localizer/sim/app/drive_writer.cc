@@ -117,10 +117,13 @@ StatusOr<std::string> WorldGeoJson(const SimulatedDrive& drive, const Projection
 
 json::Value CalibrationJson(const SimulatedDrive& drive) {
   json::Value doc = json::Value::MakeObject();
-  doc["format"] = "rl-sim-calibration/1";
+  // The calibration file format of localizer/radar (rl-radar-calibration/1), so that an estimate
+  // and the truth compare member by member; the *_error members are extra.
+  doc["format"] = "rl-radar-calibration/1";
+  doc["reference"] = "simulator truth";
   doc["model"] =
-      "theta_vehicle = yaw + azimuth_scale * azimuth; doppler_scale * doppler = -(v_s.x cos(theta_s) + "
-      "v_s.y sin(theta_s)) for static targets, theta_s = azimuth_scale * azimuth, v_s at the true (x, y, yaw)";
+      "theta = yaw + alpha_azimuth * azimuth (vehicle frame); -alpha_doppler * doppler = cos(theta) (vx - "
+      "yaw_rate y) + sin(theta) (vy + yaw_rate x) for static targets, at the true x, y, yaw";
   json::Value sensors = json::Value::MakeArray();
   for (const auto& c : drive.true_calibration) {
     const SensorInfo* nominal = drive.info.FindSensor(c.sensor);
@@ -129,8 +132,8 @@ json::Value CalibrationJson(const SimulatedDrive& drive) {
     s["x"] = c.T_vehicle_sensor.x();
     s["y"] = c.T_vehicle_sensor.y();
     s["yaw"] = c.T_vehicle_sensor.yaw();
-    s["doppler_scale"] = c.doppler_scale;
-    s["azimuth_scale"] = c.azimuth_scale;
+    s["alpha_doppler"] = c.doppler_scale;
+    s["alpha_azimuth"] = c.azimuth_scale;
     if (nominal != nullptr) {
       s["yaw_error_rad"] = WrapAngle(c.T_vehicle_sensor.yaw() - nominal->T_vehicle_sensor.yaw());
       s["x_error_m"] = c.T_vehicle_sensor.x() - nominal->T_vehicle_sensor.x();
