@@ -11,8 +11,25 @@ add_library(rl_mapdb
   sqlite_map_store.cc
   sqlite_map_store_internal.cc
   sqlite_map_store_write.cc
+  osm_xml.cc
+  osm_rules.cc
+  import.cc
+  import_osm_geojson.cc
+  import_osm_xml.cc
+  export_geojson.cc
 )
 target_include_directories(rl_mapdb PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rl_mapdb
   PUBLIC rl_common rl_proto
   PRIVATE SQLite::SQLite3 Threads::Threads)
+
+# mapctl: import, export, stats, migrate, bench-scale.
+add_executable(mapctl
+  tools/mapctl_main.cc
+  tools/cmd_import.cc
+  tools/cmd_export.cc
+  tools/cmd_stats.cc
+  tools/cmd_migrate.cc
+  tools/cmd_bench_scale.cc
+)
+target_link_libraries(mapctl PRIVATE rl_mapdb)

@@ -84,7 +84,7 @@ StatusOr<std::unique_ptr<SqliteMapStore>> SqliteMapStore::Open(const std::string
     return FailedPreconditionError(
         "map database '" + path + "' has schema version " + std::to_string(version) +
         ", this program needs " + std::to_string(sqlite::LatestSchemaVersion()) +
-        (options.read_only ? " (open it once read-write, e.g. `mapctl stats`, to migrate)" : ""));
+        (options.read_only ? " (run `mapctl migrate --db FILE` to migrate it)" : ""));
   }
   RL_ASSIGN_OR_RETURN(Statement * s, probe->Prepare("SELECT value FROM meta WHERE key = 'tile_level'"));
   RL_ASSIGN_OR_RETURN(const bool row, s->Step());

@@ -1,0 +1,101 @@
+#pragma once
+
+// Map import: OSM GeoJSON (osmtogeojson output), Lanelet2 OSM XML and the drive-log map
+// GeoJSON, into a MapStore. Idempotent: landmark ids come from the source ids and upserts with
+// unchanged content are no-ops, so importing the same file twice changes nothing.
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/landmark_class.h"
+#include "common/status.h"
+#include "mapdb/landmark.h"
+#include "mapdb/map_store.h"
+
+namespace rl::mapdb {
+
+// kOsmXml is plain OSM XML (OSM tags only); a file with Lanelet2 types is kLanelet2Xml. One
+// reader handles both.
+enum class ImportFormat { kAuto, kOsmGeoJson, kLanelet2Xml, kOsmXml, kLandmarkMapGeoJson };
+const char* ImportFormatName(ImportFormat f);
+StatusOr<ImportFormat> ParseImportFormat(std::string_view name);  // "auto", "osm", ...
+
+struct ImportProgress {
+  int64_t landmarks_written = 0;
+  int64_t landmarks_total = 0;
+};
+
+struct ImportOptions {
+  ImportFormat format = ImportFormat::kAuto;
+  // Landmarks per transaction. Each batch that changes something is one map revision; larger
+  // batches import faster, smaller ones hold the write lock for less time.
+  size_t batch_size = 100000;
+  // A building vertex is a corner when the outline turns by at least this much there; smaller
+  // turns (digitising noise, curved facades) join the adjacent edges into one wall.
+  double min_corner_turn_deg = 20.0;
+  // 1-sigma position uncertainty of imported landmarks (an OSM position is traced from aerial
+  // imagery; a Lanelet2 HD map is surveyed).
+  double osm_sigma_m = 1.0;
+  double lanelet2_sigma_m = 0.2;
+  double landmark_map_default_sigma_m = 0.5;  // When a feature has no properties.sigma.
+  // Called after each committed batch (for progress output on long imports).
+  std::function<void(const ImportProgress&)> progress;
+};
+
+struct SkippedFeature {
+  std::string source_id;         // "osm:way/12" or "feature 17" when the feature has no id.
+  std::string reason;
+};
+
+// Landmarks read from a file, before they are written.
+struct ParsedMap {
+  ImportFormat format = ImportFormat::kAuto;
+  std::vector<Landmark> landmarks;
+  std::vector<SkippedFeature> skipped;
+  // How many landmarks each mapping rule produced ("highway=street_lamp" -> 159).
+  std::map<std::string, int64_t> rule_counts;
+};
+
+struct ImportReport {
+  ImportFormat format = ImportFormat::kAuto;
+  std::array<int64_t, kNumLandmarkClasses> per_class{};  // Landmarks read, by class.
+  std::map<std::string, int64_t> rule_counts;
+  int64_t added = 0;
+  int64_t modified = 0;
+  int64_t unchanged = 0;
+  std::vector<SkippedFeature> skipped;
+  Revision first_revision;       // 0 when nothing changed.
+  Revision last_revision;
+};
+
+// Detects the format of a document from its content.
+StatusOr<ImportFormat> DetectImportFormat(std::string_view text);
+
+// Parsers. `dataset` names the file in provenance and messages. A malformed document is an
+// error naming the line; features that cannot become landmarks are skipped with a reason.
+StatusOr<ParsedMap> ParseOsmGeoJson(std::string_view text, const std::string& dataset,
+                                    const ImportOptions& options);
+// Lanelet2 way types: curbstone -> curb; line_thin, line_thick -> lane_marking; wall; fence;
+// guard_rail -> guardrail; traffic_sign, traffic_light -> a pole at the middle of the sign's
+// line. Ways and nodes with OSM tags (and no Lanelet2 type) follow the OSM rules.
+StatusOr<ParsedMap> ParseOsmXmlMap(std::string_view text, const std::string& dataset,
+                                   const ImportOptions& options);
+StatusOr<ParsedMap> ParseLandmarkMap(std::string_view text, const std::string& dataset,
+                                     const ImportOptions& options);
+StatusOr<ParsedMap> ParseMapDocument(std::string_view text, const std::string& dataset,
+                                     const ImportOptions& options);
+
+// Writes parsed landmarks in batches.
+StatusOr<ImportReport> WriteParsedMap(const ParsedMap& parsed, MapStore* store,
+                                      const ImportOptions& options, const std::string& author);
+
+// Reads, parses and writes a file; errors name the file.
+StatusOr<ImportReport> ImportMapFile(const std::string& path, MapStore* store,
+                                     const ImportOptions& options);
+
+}  // namespace rl::mapdb
