@@ -27,10 +27,18 @@ std::string Quote(std::string_view s) {
   return q;
 }
 
+// An optional leading '+' (from_chars takes only '-'); "+-1" is not a number.
+std::string_view StripPlus(std::string_view text) {
+  if (text.size() >= 2 && text.front() == '+' && text[1] != '-' && text[1] != '+') {
+    text.remove_prefix(1);
+  }
+  return text;
+}
+
 }  // namespace
 
 bool ParseFiniteDouble(std::string_view text, double* out) {
-  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+  text = StripPlus(text);
   if (text.empty()) return false;
   double value = 0.0;
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
@@ -41,7 +49,7 @@ bool ParseFiniteDouble(std::string_view text, double* out) {
 }
 
 bool ParseInt64(std::string_view text, int64_t* out) {
-  if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+  text = StripPlus(text);
   if (text.empty()) return false;
   int64_t value = 0;
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);

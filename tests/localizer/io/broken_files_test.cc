@@ -65,6 +65,9 @@ TEST(BrokenFiles, TextInANumberNamesLineAndColumn) {
   // A number followed by text is not a number either.
   const Status t = ReadBroken(Stream::kWheel, "t,speed\n1.0,5.0m\n");
   EXPECT_THAT(Message(t), HasSubstr("wheel.csv:2: column 'speed': '5.0m' is not a number"));
+  const Status sign = ReadBroken(Stream::kWheel, "t,speed\n1.0,+-5\n");
+  EXPECT_THAT(Message(sign), HasSubstr("wheel.csv:2: column 'speed': '+-5' is not a number"));
+  EXPECT_TRUE(ReadBroken(Stream::kWheel, "t,speed\n+1.0,+5e-1\n").ok());
   const Status hex = ReadBroken(Stream::kImu, "t,yaw_rate\n1.0,0x10\n");
   EXPECT_THAT(Message(hex), HasSubstr("imu.csv:2: column 'yaw_rate': '0x10' is not a number"));
 }
