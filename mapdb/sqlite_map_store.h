@@ -65,7 +65,7 @@ class SqliteMapStore final : public MapStore {
   StatusOr<std::vector<TileRef>> RefsFor(const std::vector<TileId>& ids) const;
 
   // Write path (sqlite_map_store_write.cc).
-  Status ApplyUpsert(const Landmark& in, WriteState* st, EditResult* result);
+  Status ApplyUpsert(const Landmark& in, WriteState* st, LandmarkId* out_id, EditResult* result);
   Status ApplyRetire(LandmarkId id, WriteState* st, EditResult* result);
   Status FinishWrite(const EditBatch& batch, WriteState* st);
 

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <map>
 #include <set>
+#include <string_view>
+#include <unordered_set>
 
 #include "mapdb/landmark_proto.h"
 #include "mapdb/sqlite_db.h"
@@ -142,9 +144,30 @@ StatusOr<EditResult> SqliteMapStore::Apply(const EditBatch& batch) {
   WriteState st;
   st.revision = Revision(current.value() + 1);
   EditResult result;
-  result.upsert_ids.reserve(batch.upserts.size());
-  for (size_t i = 0; i < batch.upserts.size(); ++i) {
-    Status s = ApplyUpsert(batch.upserts[i], &st, &result);
+  // Write in tile (Morton) order: neighbouring rows land in the same B-tree and R*Tree pages,
+  // which makes bulk imports several times faster than random order. Ids still come back in
+  // input order. A batch that names a source id twice keeps its order (the last one wins).
+  std::vector<size_t> order(batch.upserts.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  {
+    std::vector<uint64_t> key(batch.upserts.size(), 0);
+    std::unordered_set<std::string_view> seen;
+    bool unique = true;
+    for (size_t i = 0; i < batch.upserts.size() && unique; ++i) {
+      const Landmark& l = batch.upserts[i];
+      unique = seen.insert(l.provenance.source_id).second;
+      if (!l.geometry_wgs84.empty()) {
+        const StatusOr<TileId> t = tiling_.TileFor(Tiling::Anchor(l.geometry_wgs84));
+        if (t.ok()) key[i] = t->value();
+      }
+    }
+    if (unique) {
+      std::stable_sort(order.begin(), order.end(), [&key](size_t a, size_t b) { return key[a] < key[b]; });
+    }
+  }
+  result.upsert_ids.assign(batch.upserts.size(), LandmarkId(0));
+  for (size_t i : order) {
+    Status s = ApplyUpsert(batch.upserts[i], &st, &result.upsert_ids[i], &result);
     if (!s.ok()) return s.WithContext("upsert " + std::to_string(i));
   }
   for (LandmarkId id : batch.retirements) RL_RETURN_IF_ERROR(ApplyRetire(id, &st, &result));
@@ -158,7 +181,8 @@ StatusOr<EditResult> SqliteMapStore::Apply(const EditBatch& batch) {
   return result;
 }
 
-Status SqliteMapStore::ApplyUpsert(const Landmark& in, WriteState* st, EditResult* result) {
+Status SqliteMapStore::ApplyUpsert(const Landmark& in, WriteState* st, LandmarkId* out_id,
+                                   EditResult* result) {
   Connection* c = writer_.get();
   RL_RETURN_IF_ERROR(ValidateLandmark(in));
   const uint64_t hash = ContentHash(in);
@@ -170,7 +194,7 @@ Status SqliteMapStore::ApplyUpsert(const Landmark& in, WriteState* st, EditResul
   std::optional<Landmark> old;
   if (exists) {
     if (static_cast<uint64_t>(find->Int(0)) == hash) {
-      result->upsert_ids.push_back(LandmarkId(find->Int(1)));
+      *out_id = LandmarkId(find->Int(1));
       ++result->unchanged;
       return Status::Ok();
     }
@@ -231,7 +255,7 @@ Status SqliteMapStore::ApplyUpsert(const Landmark& in, WriteState* st, EditResul
                                old.has_value() ? &old_content : nullptr));
   ++st->num_changes;
   if (old.has_value()) ++result->modified; else ++result->added;
-  result->upsert_ids.push_back(id);
+  *out_id = id;
   return Status::Ok();
 }
 

@@ -3,6 +3,7 @@
 // rate, bytes per landmark on disk, and tile / bbox query latency on a fresh read-only store.
 
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -23,6 +24,13 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
+}
+
+// CPU time of this thread: on a shared, loaded machine the wall clock also counts waiting.
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
 struct Area {
@@ -75,10 +83,11 @@ int64_t FileSize(const std::string& path) {
 
 struct Row {
   int64_t n = 0;
-  double import_s = 0, rate = 0;
+  double import_s = 0, rate = 0, cpu_rate = 0;
   int64_t bytes = 0;
   int64_t tiles = 0;
   double tile_p50_ms = 0, tile_p99_ms = 0, landmarks_per_tile = 0;
+  double tile_cpu_p50_ms = 0, tile_cpu_p99_ms = 0;
   double bbox_p50_ms = 0, bbox_p99_ms = 0;
 };
 
@@ -94,7 +103,7 @@ StatusOr<Row> RunOne(int64_t n, const std::string& dir, int64_t queries, double 
     options.cache_size_mib = 256;
     RL_ASSIGN_OR_RETURN(std::unique_ptr<MapStore> store, OpenMapStore(path, options));
     std::mt19937_64 rng(12345);
-    double write_s = 0.0;
+    double write_s = 0.0, write_cpu_s = 0.0;
     for (int64_t start = 0; start < n; start += batch_size) {
       EditBatch batch;
       batch.author = "bench-scale";
@@ -102,7 +111,9 @@ StatusOr<Row> RunOne(int64_t n, const std::string& dir, int64_t queries, double 
       batch.upserts.reserve(static_cast<size_t>(end - start));
       for (int64_t i = start; i < end; ++i) batch.upserts.push_back(Synthetic(i, area, &rng));
       const auto t0 = Clock::now();
+      const double c0 = ThreadCpuSeconds();
       RL_RETURN_IF_ERROR(store->Apply(batch).status());
+      write_cpu_s += ThreadCpuSeconds() - c0;
       write_s += Seconds(t0, Clock::now());
       if (n >= 1000000 && (end % 1000000 == 0 || end == n)) {
         std::fprintf(stderr, "  %lld/%lld written (%.0f landmarks/s)\n", static_cast<long long>(end),
@@ -111,6 +122,7 @@ StatusOr<Row> RunOne(int64_t n, const std::string& dir, int64_t queries, double 
     }
     row.import_s = write_s;
     row.rate = n / write_s;
+    row.cpu_rate = n / write_cpu_s;
   }  // Closing checkpoints the WAL into the file.
   row.bytes = FileSize(path) + FileSize(path + "-wal");
   MapStoreOptions ro;
@@ -120,17 +132,20 @@ StatusOr<Row> RunOne(int64_t n, const std::string& dir, int64_t queries, double 
   row.tiles = info.tile_count;
   std::mt19937_64 rng(777);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  std::vector<double> tile_ms, bbox_ms;
+  std::vector<double> tile_ms, tile_cpu_ms, bbox_ms;
   int64_t landmarks = 0;
   const int64_t warmup = std::min<int64_t>(200, queries);
   for (int64_t q = 0; q < warmup + queries; ++q) {
     RL_ASSIGN_OR_RETURN(const TileId id, store->tiling().TileFor(area.At(u(rng), u(rng))));
     const auto t0 = Clock::now();
+    const double c0 = ThreadCpuSeconds();
     StatusOr<Tile> tile = store->GetTile(id);
+    const double cpu_ms = 1e3 * (ThreadCpuSeconds() - c0);
     const double ms = 1e3 * Seconds(t0, Clock::now());
     if (!tile.ok() && tile.status().code() != Status::Code::kNotFound) return tile.status();
     if (q < warmup) continue;
     tile_ms.push_back(ms);
+    tile_cpu_ms.push_back(cpu_ms);
     if (tile.ok()) landmarks += static_cast<int64_t>(tile->landmarks.size());
   }
   for (int64_t q = 0; q < warmup + queries; ++q) {
@@ -144,6 +159,8 @@ StatusOr<Row> RunOne(int64_t n, const std::string& dir, int64_t queries, double 
   }
   row.tile_p50_ms = Percentile(tile_ms, 0.50);
   row.tile_p99_ms = Percentile(tile_ms, 0.99);
+  row.tile_cpu_p50_ms = Percentile(tile_cpu_ms, 0.50);
+  row.tile_cpu_p99_ms = Percentile(tile_cpu_ms, 0.99);
   row.landmarks_per_tile = static_cast<double>(landmarks) / std::max<size_t>(1, tile_ms.size());
   row.bbox_p50_ms = Percentile(bbox_ms, 0.50);
   row.bbox_p99_ms = Percentile(bbox_ms, 0.99);
@@ -181,9 +198,10 @@ int RunBenchScaleCommand(int argc, const char* const* argv) {
                  !sizes.ok() ? sizes.status().message().c_str() : "--queries, --batch-size and --density-per-km2 must be > 0");
     return 2;
   }
-  std::printf("| landmarks | import s | landmarks/s | bytes/landmark | tiles | landmarks/tile | "
-              "GetTile p50 ms | GetTile p99 ms | bbox 200 m p50 ms | bbox p99 ms |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| landmarks | import s | landmarks/s | landmarks/CPU-s | bytes/landmark | tiles | landmarks/tile | "
+              "GetTile p50 ms | GetTile p99 ms | GetTile CPU p50 ms | GetTile CPU p99 ms | "
+              "bbox 200 m p50 ms | bbox p99 ms |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   for (double s : sizes.value()) {
     const int64_t n = static_cast<int64_t>(std::llround(s));
@@ -196,10 +214,11 @@ int RunBenchScaleCommand(int argc, const char* const* argv) {
       std::fprintf(stderr, "error: size %lld: %s\n", static_cast<long long>(n), r.status().ToString().c_str());
       return 1;
     }
-    std::printf("| %lld | %.2f | %.0f | %.0f | %lld | %.1f | %.3f | %.3f | %.3f | %.3f |\n",
-                static_cast<long long>(r->n), r->import_s, r->rate,
+    std::printf("| %lld | %.2f | %.0f | %.0f | %.0f | %lld | %.1f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n",
+                static_cast<long long>(r->n), r->import_s, r->rate, r->cpu_rate,
                 static_cast<double>(r->bytes) / r->n, static_cast<long long>(r->tiles),
-                r->landmarks_per_tile, r->tile_p50_ms, r->tile_p99_ms, r->bbox_p50_ms, r->bbox_p99_ms);
+                r->landmarks_per_tile, r->tile_p50_ms, r->tile_p99_ms, r->tile_cpu_p50_ms,
+                r->tile_cpu_p99_ms, r->bbox_p50_ms, r->bbox_p99_ms);
     std::fflush(stdout);
   }
   return 0;
