@@ -1,0 +1,193 @@
+#pragma once
+
+// The graph-based localizer of the paper (Sec. III-A): owns the sliding-window graph, the
+// landmark states, the map index and the dead reckoning. Each Update() runs the paper's three
+// steps on the measurements that arrived since the last one: local association (measurements
+// -> landmark states), map association (landmark states -> map landmarks, by class on a CGAL
+// index), and optimisation (Ceres), then marginalises the poses that leave the window.
+//
+// Inputs in time order: TwistSample (radar odometry, wheel, IMU), GnssMeasurement (projected
+// into m), ObservationBatch (radar features, lidar/camera landmarks, vehicle frame). Any subset
+// works. Output: the pose of the vehicle frame in m with its covariance, and the landmark
+// states (SLAM-enriched map: associated to map landmarks, or new). Pure: no I/O, no clocks.
+
+#include <deque>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "common/landmark_map.h"
+#include "common/se2.h"
+#include "common/status.h"
+#include "localizer/slam/association.h"
+#include "localizer/slam/map_index.h"
+#include "localizer/slam/motion_integrator.h"
+#include "localizer/slam/slam_types.h"
+#include "localizer/slam/sliding_window_graph.h"
+
+namespace rl::slam {
+
+struct GraphLocalizerOptions {
+  SlidingWindowOptions window;
+  MotionIntegratorOptions motion;
+  AssociationOptions association;
+  MapIndexOptions map_index;
+
+  // A node is created for every Update() with new measurements, and at least this often.
+  double max_node_interval_s = 1.0;
+
+  // Observation noise where a measurement carries none: sigma = base + per_m * range.
+  double radar_sigma_m = 0.25, radar_sigma_per_m = 0.005;
+  double lidar_sigma_m = 0.05, lidar_sigma_per_m = 0.003;
+  double camera_sigma_m = 0.08, camera_sigma_per_m = 0.03;
+  // Added (in quadrature) to the map's own sigma: a sensor sees a trunk's surface, a wall's
+  // plaster, not the surveyed reference point.
+  double map_model_sigma_m = 0.10;
+  double gnss_default_sigma_m = 3.0;
+  double gnss_min_sigma_m = 0.3;         // Floor on the receiver's claim.
+
+  // Local association: floor on the relative pose uncertainty (m) and the growth of a landmark's
+  // uncertainty relative to the vehicle while it is out of sight (odometry drift, m/s).
+  double local_gate_floor_m = 0.1;
+  double local_gate_drift_mps = 0.05;
+
+  // Map association.
+  int min_observations_for_map = 2;      // More: fewer transient objects matched, later use.
+  double map_search_radius_m = 5.0;      // Plus 3 sigma of the landmark's position.
+  double map_consistency_chi2 = 25.0;    // After a solve, a map prior worse than this is dropped.
+  int confirm_observations = 3;          // Landmarks seen fewer times are forgotten when they leave.
+  double new_landmark_min_chi2 = 25.0;   // No new landmark this close to an existing one.
+
+  // Initialisation (first successful one wins: initial pose, GNSS, identified landmarks, or,
+  // with neither map nor GNSS, the identity = mapping in the frame of the first pose).
+  std::optional<SE2> initial_pose;
+  double initial_pose_sigma_m = 1.0;
+  double initial_pose_sigma_yaw_rad = 0.1;
+  bool expect_gnss = false;              // Wait for GNSS rather than starting at the identity.
+  double init_gnss_window_s = 30.0;
+  double init_gnss_min_travel_m = 15.0;  // Heading from GNSS needs this much displacement.
+  int init_gnss_min_fixes = 5;
+  double init_landmark_window_s = 5.0;
+
+  // Divergence: this many consecutive GNSS fixes (or identified observations) farther than
+  // divergence_distance_m and 5 sigma from the estimate -> re-initialise.
+  double divergence_distance_m = 5.0;
+  int divergence_consecutive = 10;
+  double identified_outlier_distance_m = 1.5;
+
+  Status Validate() const;
+};
+
+struct GraphLocalizerSummary {
+  std::string initialised_by = "none";   // "initial_pose", "gnss", "landmark_ids", "identity".
+  std::optional<Timestamp> initialised_at;
+  int updates = 0;
+  int nodes = 0;
+  int solves = 0;
+  int solver_iterations = 0;
+  int marginalised_poses = 0;
+  int reinitialisations = 0;
+  int observations = 0;                  // Given.
+  int observations_associated = 0;       // To an existing landmark state.
+  int observations_new_landmark = 0;
+  int observations_ambiguous = 0;
+  int observations_dropped = 0;          // Near but outside the gate, or before initialisation.
+  int identified_outliers = 0;
+  int gnss_fixes = 0;
+  int map_associations = 0;
+  int map_ambiguous = 0;
+  int map_rejected_inconsistent = 0;
+  int landmarks_forgotten = 0;
+};
+
+class GraphLocalizer {
+ public:
+  explicit GraphLocalizer(const GraphLocalizerOptions& options);
+  // Fails on invalid options.
+  static StatusOr<std::unique_ptr<GraphLocalizer>> Create(const GraphLocalizerOptions& options);
+
+  // The prior map in frame m (empty: mapping mode).
+  void SetMap(std::vector<LocalMapLandmark> map);
+
+  void AddTwist(const TwistSample& s);
+  void AddGnss(const GnssMeasurement& g);
+  void AddObservations(const ObservationBatch& batch);
+
+  // Runs the graph on what arrived up to t. Returns the pose at t (nullopt before
+  // initialisation). `from_graph` tells a new optimised node from a dead-reckoned prediction.
+  struct Output {
+    PoseWithCovariance pose;
+    bool from_graph = false;
+  };
+  std::optional<Output> Update(Timestamp t);
+
+  bool initialised() const { return initialised_; }
+  const GraphLocalizerSummary& summary() const { return summary_; }
+  // Landmark states seen at least confirm_observations times (or map-associated).
+  std::vector<LandmarkState> Landmarks() const;
+  const MapIndex* map() const { return map_.get(); }
+
+ private:
+  struct PendingGnss {
+    GnssMeasurement g;
+  };
+  struct IdentifiedSighting {
+    Timestamp t;
+    std::string id;
+    Eigen::Vector2d p_in_vehicle;
+  };
+
+  bool TryInitialize(Timestamp t);
+  void StartAt(Timestamp t, const SE2& T_map_vehicle, const Eigen::Matrix3d& covariance, const std::string& how);
+  std::optional<SE2> AlignGnss(Timestamp t, double* sigma_m, double* sigma_yaw) const;
+  std::optional<SE2> AlignGnssSince(Timestamp t, Timestamp since, std::optional<double> yaw_hint, double* sigma_m,
+                                    double* sigma_yaw) const;
+  std::optional<SE2> AlignIdentified(Timestamp t,
+                                     Timestamp since = Timestamp(-std::numeric_limits<double>::infinity())) const;
+  NodeId CreateNode(Timestamp t);
+  void AttachGnss(NodeId node, const SE2& T_map_node);
+  void AttachObservations(NodeId node, const SE2& T_map_node, const Eigen::Matrix3d& pose_cov);
+  void AssociateToMap(const Eigen::Matrix3d& pose_cov);
+  void CheckMapConsistency();
+  void RefreshLandmarkStates();
+  void OnLandmarksLeft(const std::vector<LandmarkStateId>& ids);
+  void Reactivate(LandmarkState& s);
+  void Reinitialize(Timestamp t);
+  void SetMapPriorFor(const LandmarkState& s, const MapCandidate& c);
+  double ObservationSigma(MeasurementSource src, const Observation& o) const;
+  std::vector<LandmarkClass> MapClassesFor(const LandmarkState& s) const;
+  LandmarkStateId NewLandmark(const Observation& o, MeasurementSource src, Timestamp t,
+                              const Eigen::Vector2d& p0_map, const Eigen::Vector2d& p1_map);
+
+  GraphLocalizerOptions options_;
+  GraphLocalizerSummary summary_;
+  MotionIntegrator motion_;
+  SlidingWindowGraph graph_;
+  std::unique_ptr<MapIndex> map_;
+  std::map<LandmarkStateId, LandmarkState> landmarks_;
+  std::map<std::string, LandmarkStateId> by_sensor_id_;
+  std::set<std::pair<LandmarkStateId, int>> map_blacklist_;
+  std::map<int, LandmarkStateId> map_holder_;     // Map landmark index -> landmark state.
+  std::map<LandmarkStateId, MapCandidate> map_match_;  // Landmark state -> map landmark (segment).
+  std::map<LandmarkStateId, double> info_sum_;    // Isotropic information of each state (1/m^2).
+  LandmarkStateId next_landmark_ = 1;
+
+  std::vector<GnssMeasurement> pending_gnss_;
+  std::vector<ObservationBatch> pending_batches_;
+  std::deque<GnssMeasurement> gnss_history_;      // For (re-)initialisation.
+  std::deque<IdentifiedSighting> id_history_;
+
+  bool initialised_ = false;
+  Eigen::Matrix3d newest_covariance_ = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d last_motion_covariance_ = Eigen::Matrix3d::Zero();
+  Timestamp far_since_;
+  int gnss_far_count_ = 0;
+  int id_far_count_ = 0;
+  std::optional<Timestamp> last_node_t_;
+};
+
+}  // namespace rl::slam

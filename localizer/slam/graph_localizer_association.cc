@@ -1,0 +1,310 @@
+// GraphLocalizer, part 2: local association (measurements -> landmark states) and map
+// association (landmark states -> map landmarks), paper Sec. III-A steps 1 and 2.
+
+#include <algorithm>
+#include <cmath>
+
+#include "localizer/slam/graph_localizer.h"
+
+namespace rl::slam {
+namespace {
+
+bool ClassesMatch(const std::optional<LandmarkClass>& a, const std::optional<LandmarkClass>& b) {
+  return !a.has_value() || !b.has_value() || *a == *b;
+}
+
+// One observation mapped into the node frame and (with the predicted pose) into m.
+struct PreparedObservation {
+  const Observation* o = nullptr;
+  MeasurementSource source = MeasurementSource::kRadar;
+  Timestamp t;
+  Eigen::Vector2d a_node, b_node, a_map, b_map;
+  double sigma_m = 0.0;      // The sensor's.
+  double gate_var_m2 = 0.0;  // Sensor + pose position + range x yaw, for gating.
+};
+
+}  // namespace
+
+void GraphLocalizer::AttachObservations(NodeId node, const SE2& T_map_node, const Eigen::Matrix3d& pose_cov) {
+  const Timestamp t_node = graph_.PoseTime(node);
+  // Local association compares a measurement with landmark states of the same window: what
+  // counts is the pose's uncertainty relative to them (the motion since the last node), not
+  // its absolute uncertainty, which they share.
+  (void)pose_cov;
+  const double pose_var = 0.5 * last_motion_covariance_.topLeftCorner<2, 2>().trace() +
+                          options_.local_gate_floor_m * options_.local_gate_floor_m;
+  const double yaw_var = last_motion_covariance_(2, 2);
+  std::vector<PreparedObservation> prepared;
+  const std::vector<ObservationBatch> batches = std::move(pending_batches_);  // `prepared` points into it.
+  pending_batches_.clear();
+  for (const ObservationBatch& batch : batches) {
+    const SE2 T_node_meas = motion_.Relative(t_node, batch.t);
+    for (const Observation& o : batch.observations) {
+      PreparedObservation p;
+      p.o = &o;
+      p.source = batch.source;
+      p.t = batch.t;
+      p.a_node = T_node_meas * o.p0_in_vehicle;
+      p.b_node = T_node_meas * (o.kind == ObservationKind::kLine ? o.p1_in_vehicle : o.p0_in_vehicle);
+      p.a_map = T_map_node * p.a_node;
+      p.b_map = T_map_node * p.b_node;
+      p.sigma_m = ObservationSigma(batch.source, o);
+      const double range = std::max(p.a_node.norm(), p.b_node.norm());
+      p.gate_var_m2 = p.sigma_m * p.sigma_m + pose_var + range * range * yaw_var;
+      prepared.push_back(p);
+    }
+  }
+
+  auto add_factor = [&](const PreparedObservation& p, LandmarkState& s) {
+    if (!s.in_graph) Reactivate(s);
+    if (s.kind == ObservationKind::kPoint) {
+      graph_.AddPointObservation(node, s.id, p.a_node, p.sigma_m);
+    } else {
+      graph_.AddLineObservation(node, s.id, p.a_node, p.b_node, p.sigma_m);
+      const Eigen::Vector2d dir = LineDirection(s.value.x());
+      s.extent_min_m = std::min({s.extent_min_m, dir.dot(p.a_map), dir.dot(p.b_map)});
+      s.extent_max_m = std::max({s.extent_max_m, dir.dot(p.a_map), dir.dot(p.b_map)});
+    }
+    ++s.num_observations;
+    s.last_seen = p.t;
+    info_sum_[s.id] += 1.0 / (p.sigma_m * p.sigma_m);
+  };
+
+  // Identified observations (a barcode, a tag) go to the landmark of that identity; an
+  // observation far from it is a misread and counts towards divergence.
+  std::vector<int> unidentified;
+  for (int k = 0; k < static_cast<int>(prepared.size()); ++k) {
+    const PreparedObservation& p = prepared[k];
+    if (!p.o->id.has_value() || p.o->kind != ObservationKind::kPoint) {
+      unidentified.push_back(k);
+      continue;
+    }
+    auto it = by_sensor_id_.find(*p.o->id);
+    if (it == by_sensor_id_.end()) {
+      const LandmarkStateId id = NewLandmark(*p.o, p.source, p.t, p.a_map, p.b_map);
+      LandmarkState& s = landmarks_.at(id);
+      graph_.AddPointObservation(node, id, p.a_node, p.sigma_m);
+      ++s.num_observations;
+      info_sum_[id] += 1.0 / (p.sigma_m * p.sigma_m);
+      continue;
+    }
+    LandmarkState& s = landmarks_.at(it->second);
+    Eigen::Vector2d reference = s.value;
+    auto match = map_match_.find(s.id);
+    if (match != map_match_.end()) reference = map_->SegmentOf(match->second).a;
+    const double d = (p.a_map - reference).norm();
+    if (d > options_.identified_outlier_distance_m + 3.0 * std::sqrt(p.gate_var_m2)) {
+      ++summary_.identified_outliers;
+      if (id_far_count_ == 0) far_since_ = p.t;
+      ++id_far_count_;
+      continue;
+    }
+    id_far_count_ = 0;
+    add_factor(p, s);
+    ++summary_.observations_associated;
+  }
+
+  // Unidentified: gated nearest-neighbour with the ambiguity test, points and lines apart.
+  for (ObservationKind kind : {ObservationKind::kPoint, ObservationKind::kLine}) {
+    std::vector<int> queries;
+    for (int k : unidentified) {
+      if (prepared[k].o->kind == kind) queries.push_back(k);
+    }
+    if (queries.empty()) continue;
+    std::vector<CandidatePair> pairs;
+    std::vector<LandmarkStateId> targets;
+    std::vector<double> nearest_chi2(queries.size(), std::numeric_limits<double>::infinity());
+    for (auto& [id, s] : landmarks_) {
+      if (s.kind != kind || s.sensor_id.has_value()) continue;
+      // A landmark not seen for a while has drifted relative to the current pose.
+      const double unseen_s = std::max(0.0, t_node - s.last_seen);
+      const double lm_var = (info_sum_.count(id) ? 1.0 / info_sum_.at(id) : 1.0) +
+                            std::pow(options_.local_gate_drift_mps * unseen_s, 2);
+      bool any = false;
+      for (int q = 0; q < static_cast<int>(queries.size()); ++q) {
+        const PreparedObservation& p = prepared[queries[q]];
+        if (!ClassesMatch(p.o->landmark_class, s.landmark_class)) continue;
+        double chi2;
+        if (kind == ObservationKind::kPoint) {
+          if ((p.a_map - s.value).squaredNorm() > 400.0) continue;
+          chi2 = PointChi2(p.a_map, p.gate_var_m2 * Eigen::Matrix2d::Identity(), s.value,
+                           lm_var * Eigen::Matrix2d::Identity());
+        } else {
+          chi2 = SegmentToLineChi2(Segment2{p.a_map, p.b_map}, s, std::sqrt(p.gate_var_m2 + lm_var),
+                                   options_.association);
+        }
+        nearest_chi2[q] = std::min(nearest_chi2[q], chi2);
+        if (chi2 > options_.association.gate_chi2) continue;
+        if (!any) {
+          targets.push_back(id);
+          any = true;
+        }
+        pairs.push_back({q, static_cast<int>(targets.size()) - 1, chi2});
+      }
+    }
+    const auto decisions = Associate(static_cast<int>(queries.size()), pairs,
+                                     /*exclusive_targets=*/kind == ObservationKind::kPoint, options_.association);
+    for (int q = 0; q < static_cast<int>(queries.size()); ++q) {
+      const PreparedObservation& p = prepared[queries[q]];
+      switch (decisions[q].outcome) {
+        case AssociationOutcome::kAssociated:
+          add_factor(p, landmarks_.at(targets[decisions[q].b]));
+          ++summary_.observations_associated;
+          break;
+        case AssociationOutcome::kAmbiguous:
+          ++summary_.observations_ambiguous;
+          break;
+        case AssociationOutcome::kNoCandidate: {
+          if (nearest_chi2[q] < options_.new_landmark_min_chi2) {
+            ++summary_.observations_dropped;  // Too close to an existing landmark to be another one.
+            break;
+          }
+          const LandmarkStateId id = NewLandmark(*p.o, p.source, p.t, p.a_map, p.b_map);
+          LandmarkState& s = landmarks_.at(id);
+          if (kind == ObservationKind::kPoint) {
+            graph_.AddPointObservation(node, id, p.a_node, p.sigma_m);
+          } else {
+            graph_.AddLineObservation(node, id, p.a_node, p.b_node, p.sigma_m);
+          }
+          ++s.num_observations;
+          info_sum_[id] += 1.0 / (p.sigma_m * p.sigma_m);
+          break;
+        }
+      }
+    }
+  }
+}
+
+void GraphLocalizer::AssociateToMap(const Eigen::Matrix3d& pose_cov) {
+  if (!map_) return;
+  const double pose_var = 0.5 * pose_cov.topLeftCorner<2, 2>().trace();
+  for (ObservationKind kind : {ObservationKind::kPoint, ObservationKind::kLine}) {
+    std::vector<LandmarkStateId> queries;
+    std::vector<CandidatePair> pairs;
+    std::vector<MapCandidate> target_geometry;  // Best segment per (query, map landmark).
+    std::map<std::pair<int, int>, int> pair_index;
+    for (const LandmarkStateId id : graph_.Landmarks()) {
+      const LandmarkState& s = landmarks_.at(id);
+      if (s.kind != kind || s.map_id.has_value() || s.sensor_id.has_value() ||
+          s.num_observations < options_.min_observations_for_map) {
+        continue;
+      }
+      const double lm_var = 1.0 / info_sum_.at(id) + pose_var;
+      const int q = static_cast<int>(queries.size());
+      queries.push_back(id);
+      Eigen::Vector2d center = s.value;
+      double radius = options_.map_search_radius_m + 3.0 * std::sqrt(lm_var);
+      if (kind == ObservationKind::kLine) {
+        const auto [e0, e1] = LineExtentEndpoints(s);
+        center = 0.5 * (e0 + e1);
+        radius += 0.5 * (e1 - e0).norm();
+      }
+      for (const MapCandidate& c : map_->Query(center, radius, MapClassesFor(s))) {
+        if (map_blacklist_.count({id, c.landmark_index})) continue;
+        auto holder = map_holder_.find(c.landmark_index);
+        if (kind == ObservationKind::kPoint && holder != map_holder_.end() && holder->second != id &&
+            landmarks_.count(holder->second) && landmarks_.at(holder->second).in_graph) {
+          continue;  // Held by a landmark state that is still in the window.
+        }
+        const double map_var = std::pow(map_->SigmaOf(c.landmark_index), 2) + std::pow(options_.map_model_sigma_m, 2);
+        double chi2;
+        if (kind == ObservationKind::kPoint) {
+          chi2 = PointChi2(s.value, lm_var * Eigen::Matrix2d::Identity(), map_->SegmentOf(c).a,
+                           map_var * Eigen::Matrix2d::Identity());
+        } else {
+          chi2 = LineToMapSegmentChi2(s, map_->SegmentOf(c), std::sqrt(lm_var + map_var), options_.association);
+        }
+        if (!(chi2 <= options_.association.gate_chi2)) continue;
+        // One pair per map landmark (the best of its segments).
+        auto key = std::make_pair(q, c.landmark_index);
+        auto it = pair_index.find(key);
+        if (it == pair_index.end()) {
+          pair_index[key] = static_cast<int>(pairs.size());
+          pairs.push_back({q, c.landmark_index, chi2});
+          target_geometry.push_back(c);
+        } else if (chi2 < pairs[it->second].chi2) {
+          pairs[it->second].chi2 = chi2;
+          target_geometry[it->second] = c;
+        }
+      }
+    }
+    const auto decisions = Associate(static_cast<int>(queries.size()), pairs,
+                                     /*exclusive_targets=*/kind == ObservationKind::kPoint, options_.association);
+    for (int q = 0; q < static_cast<int>(queries.size()); ++q) {
+      if (decisions[q].outcome == AssociationOutcome::kAmbiguous) ++summary_.map_ambiguous;
+      if (decisions[q].outcome != AssociationOutcome::kAssociated) continue;
+      LandmarkState& s = landmarks_.at(queries[q]);
+      const MapCandidate c = target_geometry[pair_index.at({q, decisions[q].b})];
+      s.map_id = map_->landmarks()[c.landmark_index].id;
+      map_match_[s.id] = c;
+      if (kind == ObservationKind::kPoint) map_holder_[c.landmark_index] = s.id;
+      SetMapPriorFor(s, c);
+      ++summary_.map_associations;
+    }
+  }
+}
+
+void GraphLocalizer::CheckMapConsistency() {
+  if (!map_) return;
+  for (const LandmarkStateId id : graph_.Landmarks()) {
+    LandmarkState& s = landmarks_.at(id);
+    if (!graph_.HasMapPrior(id) || s.sensor_id.has_value()) continue;
+    // The prior's chi2 uses the map sigma only; rescale to include the landmark's own spread.
+    const MapCandidate& c = map_match_.at(id);
+    const double map_var = std::pow(map_->SigmaOf(c.landmark_index), 2) + std::pow(options_.map_model_sigma_m, 2);
+    const double chi2 = graph_.MapPriorChi2(id) * map_var / (map_var + 1.0 / info_sum_.at(id));
+    if (chi2 <= options_.map_consistency_chi2) continue;
+    graph_.RemoveMapPrior(id);
+    map_blacklist_.insert({id, c.landmark_index});
+    if (map_holder_.count(c.landmark_index) && map_holder_.at(c.landmark_index) == id) {
+      map_holder_.erase(c.landmark_index);
+    }
+    map_match_.erase(id);
+    s.map_id.reset();
+    ++summary_.map_rejected_inconsistent;
+  }
+}
+
+void GraphLocalizer::RefreshLandmarkStates() {
+  for (const LandmarkStateId id : graph_.Landmarks()) {
+    LandmarkState& s = landmarks_.at(id);
+    const Eigen::Vector2d v = graph_.Landmark(id);
+    if (s.kind == ObservationKind::kLine) {
+      // Keep the extent's end points fixed in m while (theta, d) move.
+      const auto [e0, e1] = LineExtentEndpoints(s);
+      s.value = Eigen::Vector2d(WrapAngle(v.x()), v.y());
+      const Eigen::Vector2d dir = LineDirection(s.value.x());
+      s.extent_min_m = std::min(dir.dot(e0), dir.dot(e1));
+      s.extent_max_m = std::max(dir.dot(e0), dir.dot(e1));
+      auto match = map_match_.find(id);
+      if (match != map_match_.end() && graph_.HasMapPrior(id)) SetMapPriorFor(s, match->second);
+    } else {
+      s.value = v;
+    }
+    s.covariance = Eigen::Matrix2d::Identity() / info_sum_.at(id);
+  }
+}
+
+void GraphLocalizer::OnLandmarksLeft(const std::vector<LandmarkStateId>& ids) {
+  for (const LandmarkStateId id : ids) {
+    auto it = landmarks_.find(id);
+    if (it == landmarks_.end()) continue;
+    LandmarkState& s = it->second;
+    s.in_graph = false;
+    if (s.num_observations < options_.confirm_observations && !s.map_id.has_value() && !s.sensor_id.has_value()) {
+      landmarks_.erase(it);
+      info_sum_.erase(id);
+      ++summary_.landmarks_forgotten;
+    }
+  }
+}
+
+std::vector<LandmarkState> GraphLocalizer::Landmarks() const {
+  std::vector<LandmarkState> out;
+  for (const auto& [id, s] : landmarks_) {
+    if (s.num_observations >= options_.confirm_observations || s.map_id.has_value()) out.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace rl::slam

@@ -1,0 +1,143 @@
+// GraphLocalizer, part 3: initialisation (initial pose, GNSS, identified landmarks, identity)
+// and recovery after a jump.
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "localizer/slam/graph_localizer.h"
+#include "localizer/slam/rigid_alignment.h"
+
+namespace rl::slam {
+
+bool GraphLocalizer::TryInitialize(Timestamp t) {
+  if (options_.initial_pose.has_value() && !summary_.initialised_at.has_value()) {
+    const double s = options_.initial_pose_sigma_m, sy = options_.initial_pose_sigma_yaw_rad;
+    StartAt(t, *options_.initial_pose, Eigen::Vector3d(s * s, s * s, sy * sy).asDiagonal(), "initial_pose");
+    return true;
+  }
+  double sigma_m = 0.0, sigma_yaw = 0.0;
+  if (auto T = AlignGnss(t, &sigma_m, &sigma_yaw)) {
+    StartAt(t, *T, Eigen::Vector3d(sigma_m * sigma_m, sigma_m * sigma_m, sigma_yaw * sigma_yaw).asDiagonal(),
+            "gnss");
+    return true;
+  }
+  if (auto T = AlignIdentified(t)) {
+    StartAt(t, *T, Eigen::Vector3d(0.09, 0.09, 0.01).asDiagonal(), "landmark_ids");
+    return true;
+  }
+  if (!map_ && !options_.expect_gnss) {
+    // Mapping without any absolute reference: the map frame is the first pose.
+    StartAt(t, SE2(), Eigen::Vector3d(1e-6, 1e-6, 1e-8).asDiagonal(), "identity");
+    return true;
+  }
+  return false;
+}
+
+void GraphLocalizer::StartAt(Timestamp t, const SE2& T_map_vehicle, const Eigen::Matrix3d& covariance,
+                             const std::string& how) {
+  graph_.Clear();
+  for (auto& [id, s] : landmarks_) s.in_graph = false;
+  const NodeId node = graph_.AddPose(t, T_map_vehicle);
+  graph_.AddPosePrior(node, T_map_vehicle, covariance);
+  motion_.Mark();
+  newest_covariance_ = covariance;
+  last_motion_covariance_.setZero();
+  gnss_far_count_ = 0;
+  id_far_count_ = 0;
+  ++summary_.nodes;
+  if (!initialised_ && !summary_.initialised_at.has_value()) {
+    summary_.initialised_by = how;
+    summary_.initialised_at = t;
+  }
+  initialised_ = true;
+}
+
+std::optional<SE2> GraphLocalizer::AlignGnss(Timestamp t, double* sigma_m, double* sigma_yaw) const {
+  return AlignGnssSince(t, Timestamp(-std::numeric_limits<double>::infinity()), std::nullopt, sigma_m, sigma_yaw);
+}
+
+std::optional<SE2> GraphLocalizer::AlignGnssSince(Timestamp t, Timestamp since, std::optional<double> yaw_hint,
+                                                  double* sigma_m, double* sigma_yaw) const {
+  std::vector<Eigen::Vector2d> from, to;
+  std::vector<double> w;
+  for (const GnssMeasurement& g : gnss_history_) {
+    if (g.t < since || g.t > t) continue;
+    from.push_back(motion_.OdomPoseAt(g.t) * g.antenna_in_vehicle);
+    to.push_back(g.position_in_map);
+    const double s = std::max(options_.gnss_min_sigma_m, g.sigma_m > 0.0 ? g.sigma_m : options_.gnss_default_sigma_m);
+    w.push_back(1.0 / (s * s));
+  }
+  if (static_cast<int>(from.size()) < options_.init_gnss_min_fixes) return std::nullopt;
+  double travel = 0.0;
+  for (const auto& p : from) travel = std::max(travel, (p - from.front()).norm());
+  std::optional<double> fixed_yaw;
+  const SE2 T_odom_now = motion_.OdomPoseAt(t);
+  if (travel < options_.init_gnss_min_travel_m) {
+    if (!yaw_hint.has_value()) return std::nullopt;
+    // Too little motion for a heading: keep the heading estimate, move the position.
+    fixed_yaw = WrapAngle(*yaw_hint - T_odom_now.yaw());
+  }
+  double rms = 0.0;
+  const auto T_map_odom = AlignRigid2D(from, to, w, fixed_yaw, &rms);
+  if (!T_map_odom) return std::nullopt;
+  const double s = std::max(1.0, rms);
+  if (sigma_m) *sigma_m = s;
+  if (sigma_yaw) *sigma_yaw = fixed_yaw ? 0.1 : std::clamp(2.0 * s / std::max(travel, 1.0), 0.02, 0.5);
+  return *T_map_odom * T_odom_now;
+}
+
+std::optional<SE2> GraphLocalizer::AlignIdentified(Timestamp t, Timestamp since) const {
+  if (!map_) return std::nullopt;
+  std::vector<Eigen::Vector2d> from, to;
+  std::set<std::string> ids;
+  for (const IdentifiedSighting& s : id_history_) {
+    if (s.t < since || s.t > t) continue;
+    const int idx = map_->FindById(s.id);
+    if (idx < 0 || map_->landmarks()[idx].points_m.size() != 1) continue;
+    from.push_back(motion_.OdomPoseAt(s.t) * s.p_in_vehicle);
+    to.push_back(map_->landmarks()[idx].points_m[0]);
+    ids.insert(s.id);
+  }
+  if (ids.size() < 2) return std::nullopt;
+  double spread = 0.0;
+  for (const auto& p : to) spread = std::max(spread, (p - to.front()).norm());
+  if (spread < 1.0) return std::nullopt;
+  double rms = 0.0;
+  const auto T_map_odom = AlignRigid2D(from, to, std::vector<double>(from.size(), 1.0), std::nullopt, &rms);
+  if (!T_map_odom || rms > 1.0) return std::nullopt;
+  return *T_map_odom * motion_.OdomPoseAt(t);
+}
+
+void GraphLocalizer::Reinitialize(Timestamp t) {
+  const double yaw_now = graph_.Pose(*graph_.Newest()).yaw();
+  double sigma_m = 0.0, sigma_yaw = 0.0;
+  std::optional<SE2> T;
+  if (gnss_far_count_ >= options_.divergence_consecutive) {
+    T = AlignGnssSince(t, far_since_, yaw_now, &sigma_m, &sigma_yaw);
+  } else if (auto Ti = AlignIdentified(t, far_since_)) {
+    T = Ti;
+    sigma_m = 0.3;
+    sigma_yaw = 0.1;
+  }
+  gnss_far_count_ = 0;
+  id_far_count_ = 0;
+  if (!T) return;
+  ++summary_.reinitialisations;
+  // Landmarks built while diverged are in the wrong place: with a map, keep only the
+  // map-associated and identified ones.
+  if (map_) {
+    for (auto it = landmarks_.begin(); it != landmarks_.end();) {
+      if (!it->second.map_id.has_value() && !it->second.sensor_id.has_value()) {
+        info_sum_.erase(it->first);
+        it = landmarks_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+  StartAt(t, *T, Eigen::Vector3d(sigma_m * sigma_m, sigma_m * sigma_m, sigma_yaw * sigma_yaw).asDiagonal(),
+          "reinit");
+}
+
+}  // namespace rl::slam

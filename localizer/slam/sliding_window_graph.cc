@@ -1,0 +1,293 @@
+#include "localizer/slam/sliding_window_graph.h"
+
+#include <algorithm>
+#include <unordered_set>
+
+#include <Eigen/Cholesky>
+
+#include "localizer/slam/factors.h"
+
+namespace rl::slam {
+namespace {
+
+Eigen::Matrix3d SqrtInformation3(const Eigen::Matrix3d& covariance) {
+  // Upper Cholesky factor of the information: |U e|^2 = e^T Sigma^-1 e.
+  const Eigen::Matrix3d info = covariance.inverse();
+  return info.llt().matrixU();
+}
+
+}  // namespace
+
+Status SlidingWindowOptions::Validate() const {
+  if (max_poses < 2) return InvalidArgumentError("sliding window: max_poses must be >= 2");
+  if (max_iterations < 1) return InvalidArgumentError("sliding window: max_iterations must be >= 1");
+  if (!(observation_huber_scale > 0.0) || !(gnss_cauchy_scale > 0.0) || !(map_cauchy_scale > 0.0)) {
+    return InvalidArgumentError("sliding window: robust kernel scales must be positive");
+  }
+  return Status::Ok();
+}
+
+SlidingWindowGraph::SlidingWindowGraph(const SlidingWindowOptions& options)
+    : options_(options),
+      observation_loss_(new ceres::HuberLoss(options.observation_huber_scale)),
+      gnss_loss_(new ceres::CauchyLoss(options.gnss_cauchy_scale)),
+      map_loss_(new ceres::CauchyLoss(options.map_cauchy_scale)) {
+  Clear();
+}
+
+SlidingWindowGraph::~SlidingWindowGraph() = default;
+
+void SlidingWindowGraph::Clear() {
+  ceres::Problem::Options po;
+  po.enable_fast_removal = true;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_ = std::make_unique<ceres::Problem>(po);
+  poses_.clear();
+  landmarks_.clear();
+  map_priors_.clear();
+  priors_.clear();
+}
+
+NodeId SlidingWindowGraph::AddPose(Timestamp t, const SE2& initial) {
+  const NodeId id = next_node_++;
+  auto node = std::make_unique<PoseNode>();
+  node->t = t;
+  node->x[0] = initial.x();
+  node->x[1] = initial.y();
+  node->x[2] = initial.yaw();
+  problem_->AddParameterBlock(node->x, 3);
+  poses_.emplace(id, std::move(node));
+  return id;
+}
+
+void SlidingWindowGraph::AddLandmark(LandmarkStateId id, ObservationKind kind, const Eigen::Vector2d& value) {
+  RL_CHECK(!HasLandmark(id));
+  auto node = std::make_unique<LandmarkNode>();
+  node->kind = kind;
+  node->x[0] = value.x();
+  node->x[1] = value.y();
+  problem_->AddParameterBlock(node->x, 2);
+  landmarks_.emplace(id, std::move(node));
+}
+
+void SlidingWindowGraph::AddPrior(const MarginalPrior& prior) {
+  priors_.push_back(problem_->AddResidualBlock(prior.MakeCost(), nullptr, prior.blocks));
+}
+
+void SlidingWindowGraph::AddPosePrior(NodeId node, const SE2& T, const Eigen::Matrix3d& covariance) {
+  MarginalPrior p;
+  p.blocks = {poses_.at(node)->x};
+  p.layouts = {BlockLayout{3, 2}};
+  p.x0 = T.ToVector();
+  p.sqrt_information = SqrtInformation3(covariance);
+  p.r0 = Eigen::Vector3d::Zero();
+  AddPrior(p);
+}
+
+void SlidingWindowGraph::AddLandmarkPrior(LandmarkStateId id, const Eigen::Vector2d& value,
+                                          const Eigen::Matrix2d& covariance) {
+  LandmarkNode& l = *landmarks_.at(id);
+  MarginalPrior p;
+  p.blocks = {l.x};
+  p.layouts = {BlockLayout{2, l.kind == ObservationKind::kLine ? 0 : -1}};
+  p.x0 = value;
+  const Eigen::Matrix2d info = covariance.inverse();
+  p.sqrt_information = info.llt().matrixU();
+  p.r0 = Eigen::Vector2d::Zero();
+  AddPrior(p);
+}
+
+void SlidingWindowGraph::AddOdometry(NodeId i, NodeId j, const SE2& T_i_j, const Eigen::Matrix3d& covariance) {
+  problem_->AddResidualBlock(RelativePoseError::Create(T_i_j, SqrtInformation3(covariance)), nullptr,
+                             poses_.at(i)->x, poses_.at(j)->x);
+}
+
+void SlidingWindowGraph::AddGlobalPosition(NodeId node, const Eigen::Vector2d& z, const Eigen::Vector2d& a,
+                                           double sigma_m) {
+  problem_->AddResidualBlock(GlobalPositionError::Create(z, a, sigma_m), gnss_loss_.get(), poses_.at(node)->x);
+}
+
+void SlidingWindowGraph::AddPointObservation(NodeId node, LandmarkStateId id, const Eigen::Vector2d& z,
+                                             double sigma_m) {
+  LandmarkNode& l = *landmarks_.at(id);
+  RL_CHECK(l.kind == ObservationKind::kPoint);
+  const Eigen::Matrix2d sqrt_info = Eigen::Matrix2d::Identity() / sigma_m;
+  problem_->AddResidualBlock(PointObservationError::Create(z, sqrt_info), observation_loss_.get(),
+                             poses_.at(node)->x, l.x);
+  l.observed_by.push_back(node);
+}
+
+void SlidingWindowGraph::AddLineObservation(NodeId node, LandmarkStateId id, const Eigen::Vector2d& a,
+                                            const Eigen::Vector2d& b, double sigma_m) {
+  LandmarkNode& l = *landmarks_.at(id);
+  RL_CHECK(l.kind == ObservationKind::kLine);
+  problem_->AddResidualBlock(LineObservationError::Create(a, b, sigma_m), observation_loss_.get(),
+                             poses_.at(node)->x, l.x);
+  l.observed_by.push_back(node);
+}
+
+void SlidingWindowGraph::SetMapPrior(LandmarkStateId id, const Segment2& m, double sigma_m) {
+  RemoveMapPrior(id);
+  LandmarkNode& l = *landmarks_.at(id);
+  ceres::CostFunction* cost = l.kind == ObservationKind::kPoint ? MapPointError::Create(m.a, sigma_m)
+                                                                : MapLineError::Create(m.a, m.b, sigma_m);
+  map_priors_[id] = problem_->AddResidualBlock(cost, map_loss_.get(), l.x);
+}
+
+void SlidingWindowGraph::RemoveMapPrior(LandmarkStateId id) {
+  auto it = map_priors_.find(id);
+  if (it == map_priors_.end()) return;
+  problem_->RemoveResidualBlock(it->second);
+  map_priors_.erase(it);
+}
+
+double SlidingWindowGraph::MapPriorChi2(LandmarkStateId id) const {
+  auto it = map_priors_.find(id);
+  if (it == map_priors_.end()) return 0.0;
+  double cost = 0.0;
+  problem_->EvaluateResidualBlock(it->second, /*apply_loss_function=*/false, &cost, nullptr, nullptr);
+  return 2.0 * cost;
+}
+
+SolveReport SlidingWindowGraph::Solve() {
+  SolveReport report;
+  if (problem_->NumResidualBlocks() == 0) return report;
+  ceres::Solver::Options so;
+  so.linear_solver_type = options_.linear_solver;
+  so.max_num_iterations = options_.max_iterations;
+  so.function_tolerance = options_.function_tolerance;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, problem_.get(), &summary);
+  report.iterations = static_cast<int>(summary.iterations.size());
+  report.initial_cost = summary.initial_cost;
+  report.final_cost = summary.final_cost;
+  report.converged = summary.termination_type == ceres::CONVERGENCE;
+  // Keep yaw and line angles wrapped (residuals wrap; this keeps the numbers readable).
+  for (auto& [id, p] : poses_) p->x[2] = WrapAngle(p->x[2]);
+  return report;
+}
+
+std::unordered_map<double*, BlockLayout> SlidingWindowGraph::Layouts() const {
+  std::unordered_map<double*, BlockLayout> layouts;
+  for (const auto& [id, p] : poses_) layouts[p->x] = BlockLayout{3, 2};
+  for (const auto& [id, l] : landmarks_) {
+    layouts[l->x] = BlockLayout{2, l->kind == ObservationKind::kLine ? 0 : -1};
+  }
+  return layouts;
+}
+
+ResidualTerm SlidingWindowGraph::TermOf(ceres::ResidualBlockId id) const {
+  ResidualTerm t;
+  t.cost = problem_->GetCostFunctionForResidualBlock(id);
+  t.loss = problem_->GetLossFunctionForResidualBlock(id);
+  problem_->GetParameterBlocksForResidualBlock(id, &t.blocks);
+  return t;
+}
+
+std::vector<LandmarkStateId> SlidingWindowGraph::MarginalizeOldPoses() {
+  std::vector<LandmarkStateId> left;
+  while (static_cast<int>(poses_.size()) > options_.max_poses) {
+    const NodeId oldest = poses_.begin()->first;
+    PoseNode& p = *poses_.begin()->second;
+    // The landmarks whose every observation is from the oldest pose leave with it.
+    std::vector<LandmarkStateId> leaving;
+    for (const auto& [id, l] : landmarks_) {
+      if (std::all_of(l->observed_by.begin(), l->observed_by.end(), [&](NodeId n) { return n == oldest; })) {
+        leaving.push_back(id);
+      }
+    }
+    std::vector<double*> marginalised = {p.x};
+    for (LandmarkStateId id : leaving) marginalised.push_back(landmarks_.at(id)->x);
+    std::unordered_set<ceres::ResidualBlockId> blocks;
+    for (double* b : marginalised) {
+      std::vector<ceres::ResidualBlockId> r;
+      problem_->GetResidualBlocksForParameterBlock(b, &r);
+      blocks.insert(r.begin(), r.end());
+    }
+    std::vector<ResidualTerm> terms;
+    for (ceres::ResidualBlockId id : blocks) terms.push_back(TermOf(id));
+    const std::optional<MarginalPrior> prior = Marginalize(terms, marginalised, Layouts());
+    // Removing the parameter blocks removes (and deletes) every factor that touches them.
+    for (ceres::ResidualBlockId id : blocks) {
+      priors_.erase(std::remove(priors_.begin(), priors_.end(), id), priors_.end());
+    }
+    for (LandmarkStateId id : leaving) {
+      map_priors_.erase(id);
+      problem_->RemoveParameterBlock(landmarks_.at(id)->x);
+      landmarks_.erase(id);
+      left.push_back(id);
+    }
+    problem_->RemoveParameterBlock(p.x);
+    poses_.erase(oldest);
+    for (auto& [id, l] : landmarks_) {
+      l->observed_by.erase(std::remove(l->observed_by.begin(), l->observed_by.end(), oldest), l->observed_by.end());
+    }
+    if (prior.has_value()) AddPrior(*prior);
+    ++num_marginalised_poses_;
+  }
+  return left;
+}
+
+std::optional<Eigen::Matrix3d> SlidingWindowGraph::PoseCovariance(NodeId node) const {
+  auto it = poses_.find(node);
+  if (it == poses_.end()) return std::nullopt;
+  std::vector<double*> order;
+  for (const auto& [id, l] : landmarks_) order.push_back(l->x);
+  for (const auto& [id, p] : poses_) {
+    if (id != node) order.push_back(p->x);
+  }
+  order.push_back(it->second->x);
+  std::vector<ceres::ResidualBlockId> ids;
+  problem_->GetResidualBlocks(&ids);
+  std::vector<ResidualTerm> terms;
+  for (auto id : ids) terms.push_back(TermOf(id));
+  LinearSystem sys = Linearize(terms, order, Layouts());
+  // With H = L L^T and the pose last, the pose's marginal information is L22 L22^T.
+  const int n = static_cast<int>(sys.H.rows());
+  sys.H.diagonal().array() += 1e-9;
+  Eigen::LLT<Eigen::MatrixXd> llt(sys.H);
+  if (llt.info() != Eigen::Success) return std::nullopt;
+  const Eigen::Matrix3d L22 = Eigen::MatrixXd(llt.matrixL()).bottomRightCorner(3, 3);
+  if (n < 3) return std::nullopt;
+  return (L22 * L22.transpose()).inverse();
+}
+
+SE2 SlidingWindowGraph::Pose(NodeId node) const {
+  const PoseNode& p = *poses_.at(node);
+  return SE2(p.x[0], p.x[1], p.x[2]);
+}
+
+Timestamp SlidingWindowGraph::PoseTime(NodeId node) const { return poses_.at(node)->t; }
+
+Eigen::Vector2d SlidingWindowGraph::Landmark(LandmarkStateId id) const {
+  const LandmarkNode& l = *landmarks_.at(id);
+  return {l.x[0], l.x[1]};
+}
+
+std::vector<NodeId> SlidingWindowGraph::Poses() const {
+  std::vector<NodeId> out;
+  for (const auto& [id, p] : poses_) out.push_back(id);
+  return out;
+}
+
+std::vector<LandmarkStateId> SlidingWindowGraph::Landmarks() const {
+  std::vector<LandmarkStateId> out;
+  for (const auto& [id, l] : landmarks_) out.push_back(id);
+  return out;
+}
+
+std::optional<NodeId> SlidingWindowGraph::Newest() const {
+  if (poses_.empty()) return std::nullopt;
+  return poses_.rbegin()->first;
+}
+
+int SlidingWindowGraph::prior_dimension() const {
+  int n = 0;
+  for (auto id : priors_) n += problem_->GetCostFunctionForResidualBlock(id)->num_residuals();
+  return n;
+}
+
+}  // namespace rl::slam

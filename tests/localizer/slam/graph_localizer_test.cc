@@ -1,0 +1,143 @@
+// The localizer end to end on synthetic stadium drives (tests/helpers/slam_scenes.h).
+
+#include <gtest/gtest.h>
+
+#include "localizer/slam/graph_localizer.h"
+#include "tests/helpers/slam_scenes.h"
+
+namespace rl::slam {
+namespace {
+
+using rl::testing::MakeStadiumScene;
+using rl::testing::RunScene;
+using rl::testing::SlamSceneOptions;
+
+class LocalizerSeedTest : public ::testing::TestWithParam<uint32_t> {};
+
+TEST_P(LocalizerSeedTest, PointAndLineObservationsWithAMapTrackTheLoop) {
+  SlamSceneOptions so;
+  so.seed = GetParam();
+  so.duration_s = 50.0;
+  const auto scene = MakeStadiumScene(so);
+  GraphLocalizerOptions o;
+  o.initial_pose = scene.truth.front().T_map_vehicle;
+  GraphLocalizer loc(o);
+  loc.SetMap(scene.map);
+  const auto r = RunScene(scene, &loc, /*gnss=*/false, /*observations=*/true, /*twists=*/true);
+  ASSERT_FALSE(r.poses.empty());
+  EXPECT_LT(r.p68_error_m, 0.15);
+  EXPECT_LT(r.max_error_m, 0.6);
+  EXPECT_GT(loc.summary().map_associations, 20);
+  EXPECT_GT(loc.summary().marginalised_poses, 100);
+  // Covariances are positive definite.
+  for (const auto& p : r.poses) ASSERT_GT(p.covariance.determinant(), 0.0);
+}
+
+TEST_P(LocalizerSeedTest, InitialisesFromGnssWithoutAnInitialPose) {
+  SlamSceneOptions so;
+  so.seed = GetParam();
+  so.duration_s = 50.0;
+  const auto scene = MakeStadiumScene(so);
+  GraphLocalizerOptions o;
+  o.expect_gnss = true;
+  GraphLocalizer loc(o);
+  loc.SetMap(scene.map);
+  const auto r = RunScene(scene, &loc, true, true, true);
+  EXPECT_EQ(loc.summary().initialised_by, "gnss");
+  ASSERT_GT(r.position_errors_m.size(), 100u);
+  // Once the map holds it, GNSS noise (1 m) no longer shows.
+  std::vector<double> late(r.position_errors_m.end() - 100, r.position_errors_m.end());
+  std::sort(late.begin(), late.end());
+  EXPECT_LT(late[68], 0.2);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, LocalizerSeedTest, ::testing::Values(11u, 12u));
+
+TEST(GraphLocalizer, MappingWithoutAMapBuildsTheLandmarks) {
+  SlamSceneOptions so;
+  so.seed = 5;
+  so.duration_s = 40.0;
+  const auto scene = MakeStadiumScene(so);
+  GraphLocalizerOptions o;
+  GraphLocalizer loc(o);  // No map, no GNSS: the frame of the first pose (= truth start here).
+  const auto r = RunScene(scene, &loc, false, true, true);
+  EXPECT_EQ(loc.summary().initialised_by, "identity");
+  const auto landmarks = loc.Landmarks();
+  int points = 0;
+  std::vector<double> errors;
+  for (const auto& s : landmarks) {
+    if (s.kind != ObservationKind::kPoint) continue;
+    ++points;
+    double best = 1e9;
+    for (const auto& m : scene.map) {
+      if (m.points_m.size() == 1) best = std::min(best, (m.points_m[0] - s.value).norm());
+    }
+    errors.push_back(best);
+  }
+  ASSERT_GT(points, 20);
+  std::sort(errors.begin(), errors.end());
+  EXPECT_LT(errors[errors.size() / 2], 0.5);
+  EXPECT_LT(r.median_error_m, 1.0);
+}
+
+TEST(GraphLocalizer, RecoversAfterAJump) {
+  SlamSceneOptions so;
+  so.seed = 7;
+  so.duration_s = 70.0;
+  so.jump_at_s = 30.0;
+  const auto scene = MakeStadiumScene(so);
+  GraphLocalizerOptions o;
+  o.expect_gnss = true;
+  GraphLocalizer loc(o);
+  loc.SetMap(scene.map);
+  const auto r = RunScene(scene, &loc, true, true, true);
+  EXPECT_GE(loc.summary().reinitialisations, 1);
+  std::vector<double> late(r.position_errors_m.end() - 50, r.position_errors_m.end());
+  std::sort(late.begin(), late.end());
+  EXPECT_LT(late[25], 0.5);
+}
+
+TEST(GraphLocalizer, GnssAndWheelAloneStayNearTheGnssAccuracy) {
+  SlamSceneOptions so;
+  so.seed = 8;
+  so.duration_s = 60.0;
+  const auto scene = MakeStadiumScene(so);
+  GraphLocalizerOptions o;
+  o.expect_gnss = true;
+  GraphLocalizer loc(o);
+  const auto r = RunScene(scene, &loc, true, false, true);
+  ASSERT_FALSE(r.poses.empty());
+  EXPECT_LT(r.p68_error_m, 1.5);
+  EXPECT_LT(r.max_error_m, 5.0);
+}
+
+TEST(GraphLocalizer, ObservationsAloneWithoutOdometryStillTrack) {
+  SlamSceneOptions so;
+  so.seed = 9;
+  so.duration_s = 30.0;
+  so.observation_rate_hz = 20.0;
+  const auto scene = MakeStadiumScene(so);
+  GraphLocalizerOptions o;
+  o.initial_pose = scene.truth.front().T_map_vehicle;
+  o.initial_pose_sigma_m = 0.1;
+  o.initial_pose_sigma_yaw_rad = 0.01;
+  GraphLocalizer loc(o);
+  loc.SetMap(scene.map);
+  const auto r = RunScene(scene, &loc, false, true, /*twists=*/false, 20.0);
+  ASSERT_FALSE(r.poses.empty());
+  EXPECT_LT(r.median_error_m, 0.5);
+}
+
+TEST(GraphLocalizerOptions, ValidateNamesTheProblem) {
+  GraphLocalizerOptions o;
+  EXPECT_TRUE(o.Validate().ok());
+  o.window.max_poses = 1;
+  EXPECT_FALSE(o.Validate().ok());
+  EXPECT_NE(o.Validate().message().find("max_poses"), std::string::npos);
+  o = GraphLocalizerOptions();
+  o.gnss_min_sigma_m = -1.0;
+  EXPECT_FALSE(GraphLocalizer::Create(o).ok());
+}
+
+}  // namespace
+}  // namespace rl::slam
