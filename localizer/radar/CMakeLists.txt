@@ -2,8 +2,14 @@
 # Sees rl_common, Eigen, Ceres and CGAL only: no files, clocks, logging or printing.
 add_library(rl_radar
   # Landmark features (Sec. III-C): aggregation, OPTICS, line MSAC.
+  aggregation.cc
   optics.cc
   line_msac.cc
+  features.cc
 )
 target_include_directories(rl_radar PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rl_radar PUBLIC rl_common Eigen3::Eigen CGAL::CGAL)
+
+if(RL_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()

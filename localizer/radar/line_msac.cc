@@ -117,6 +117,26 @@ bool IsLineLike(const LineSegmentFit& fit, const std::vector<Eigen::Vector2d>& p
   return fit.rms_residual_m <= options.max_thickness_ratio * along_std;
 }
 
+// Points of `candidates` in the side bands of the segment (between T and 2T from the line,
+// within its extent), against the segment's own points.
+bool StandsOut(const LineSegmentFit& fit, const std::vector<Eigen::Vector2d>& points,
+               const std::vector<int>& candidates, const LineMsacOptions& options) {
+  const Eigen::Vector2d dir = fit.segment.Direction();
+  const Eigen::Vector2d normal(-dir.y(), dir.x());
+  const double t0 = dir.dot(fit.segment.a), t1 = dir.dot(fit.segment.b);
+  const double lo = std::min(t0, t1), hi = std::max(t0, t1);
+  const double offset = normal.dot(fit.segment.a);
+  const double threshold = options.inlier_threshold_m;
+  int side = 0;
+  for (int i : candidates) {
+    const double d = std::abs(normal.dot(points[i]) - offset);
+    if (d <= threshold || d > 2.0 * threshold) continue;
+    const double t = dir.dot(points[i]);
+    if (t >= lo && t <= hi) ++side;
+  }
+  return side <= options.max_side_band_share * fit.point_indices.size();
+}
+
 bool ShouldMerge(const LineSegmentFit& a, const LineSegmentFit& b, const LineMsacOptions& options) {
   if (UndirectedAngleDifference(a.segment.UndirectedAngle(), b.segment.UndirectedAngle()) >
       options.merge_angle_rad) {
@@ -149,6 +169,7 @@ Status LineMsacOptions::Validate() const {
   if (min_points < 2) return InvalidArgumentError("line min_points must be >= 2");
   if (!(max_gap_m > 0.0)) return InvalidArgumentError("line max_gap_m must be > 0");
   if (min_length_m < 0.0) return InvalidArgumentError("line min_length_m must be >= 0");
+  if (max_side_band_share < 0.0) return InvalidArgumentError("line max_side_band_share must be >= 0");
   if (max_lines < 0) return InvalidArgumentError("line max_lines must be >= 0");
   return Status::Ok();
 }
@@ -303,7 +324,9 @@ LineMsacResult ExtractLines(const std::vector<Eigen::Vector2d>& points,
     for (const std::vector<int>& run : SplitAtGaps(whole, points, inliers, options.max_gap_m)) {
       if (static_cast<int>(run.size()) < options.min_points) continue;
       LineSegmentFit fit = FitLineSegment(points, run, options.min_point_sigma_m);
-      if (IsLineLike(fit, points, options)) result.lines.push_back(std::move(fit));
+      if (IsLineLike(fit, points, options) && StandsOut(fit, points, remaining, options)) {
+        result.lines.push_back(std::move(fit));
+      }
     }
     // All inliers leave the candidate set, accepted or not, so that the next round looks elsewhere.
     for (int i : inliers) active[i] = 0;

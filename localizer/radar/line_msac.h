@@ -46,6 +46,11 @@ struct LineMsacOptions {
   // A segment's points must be spread like a line: the perpendicular RMS residual over the
   // along-line standard deviation at most this ratio.
   double max_thickness_ratio = 0.25;
+  // A line stands out from its surroundings: the remaining points in the two bands from
+  // inlier_threshold_m to 2 * inlier_threshold_m beside the segment may number at most this share
+  // of the segment's points. Rejects "lines" drawn through thick clutter (ground returns, rows of
+  // parked cars seen from many angles).
+  double max_side_band_share = 0.5;
   // Extraction stops after this many lines, or when the best line has fewer than min_points.
   int max_lines = 20;
   // Floor of the per-point perpendicular sigma (m) in the covariance (the sample residual of a

@@ -42,6 +42,25 @@ struct Neighbourhoods {
   std::vector<double> distance_m;
 };
 
+// An output iterator for Kd_tree::search that appends (index, distance) to the rows.
+struct NeighbourSink {
+  const std::vector<Eigen::Vector2d>* points;
+  const Eigen::Vector2d* center;
+  double radius2;
+  Neighbourhoods* nb;
+  NeighbourSink& operator*() { return *this; }
+  NeighbourSink& operator++() { return *this; }
+  NeighbourSink operator++(int) { return *this; }
+  NeighbourSink& operator=(int j) {
+    const double d2 = ((*points)[j] - *center).squaredNorm();
+    if (d2 <= radius2) {  // Guard against rounding in the tree's test.
+      nb->index.push_back(j);
+      nb->distance_m.push_back(std::sqrt(d2));
+    }
+    return *this;
+  }
+};
+
 Neighbourhoods RangeQueries(const std::vector<Eigen::Vector2d>& points, double radius_m) {
   const int n = static_cast<int>(points.size());
   std::vector<CgalPoint> cgal_points;
@@ -56,17 +75,15 @@ Neighbourhoods RangeQueries(const std::vector<Eigen::Vector2d>& points, double r
   Neighbourhoods nb;
   nb.offset.reserve(n + 1);
   nb.offset.push_back(0);
-  std::vector<int> found;
+  nb.index.reserve(16 * static_cast<size_t>(n));
+  nb.distance_m.reserve(16 * static_cast<size_t>(n));
+  const double radius2 = radius_m * radius_m;
   for (int i = 0; i < n; ++i) {
-    found.clear();
-    // Fuzziness 0: exactly the points within radius_m (boundary ties aside).
-    tree.search(std::back_inserter(found), Sphere(cgal_points[i], radius_m, 0.0, Traits(point_map)));
-    for (int j : found) {
-      const double d = (points[j] - points[i]).norm();
-      if (d > radius_m) continue;  // Guard against rounding in the tree's test.
-      nb.index.push_back(j);
-      nb.distance_m.push_back(d);
-    }
+    const Eigen::Vector2d& center = points[i];
+    // Fuzziness 0: exactly the points within radius_m (boundary ties aside). The output
+    // iterator files each reported point with its distance directly.
+    tree.search(NeighbourSink{&points, &center, radius2, &nb},
+                Sphere(cgal_points[i], radius_m, 0.0, Traits(point_map)));
     nb.offset.push_back(static_cast<int>(nb.index.size()));
   }
   return nb;

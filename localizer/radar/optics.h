@@ -30,7 +30,7 @@ struct OpticsOptions {
   int min_samples = 5;
   // Radius of the neighbourhood queries (m). Reachability beyond it is infinite. Larger costs
   // time (more neighbours per query); smaller cuts sparse clusters into noise.
-  double max_eps_m = 2.0;
+  double max_eps_m = 1.0;
 
   Status Validate() const;
 };

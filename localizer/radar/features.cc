@@ -1,0 +1,291 @@
+#include "localizer/radar/features.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <unordered_map>
+
+#include <Eigen/Eigenvalues>
+
+namespace rl::radar {
+
+namespace {
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + mid, v.end());
+  return v[mid];
+}
+
+struct ClusterStats {
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d covariance = Eigen::Matrix2d::Zero();  // Sample covariance of the points.
+  double expected_sigma_m = 0.0;                          // Mean expected scatter.
+};
+
+ClusterStats Stats(const std::vector<Eigen::Vector2d>& positions, const std::vector<double>& sigma_m,
+                   const std::vector<int>& members) {
+  ClusterStats s;
+  for (int i : members) {
+    s.mean += positions[i];
+    s.expected_sigma_m += sigma_m[i];
+  }
+  s.mean /= members.size();
+  s.expected_sigma_m /= members.size();
+  for (int i : members) {
+    const Eigen::Vector2d d = positions[i] - s.mean;
+    s.covariance += d * d.transpose();
+  }
+  s.covariance /= std::max<size_t>(1, members.size() - 1);
+  return s;
+}
+
+// The points of an xi cluster that belong to the object: without the rising tail of the
+// reachability plot and without points far from the trimmed mean.
+std::vector<int> TrimmedMembers(const OpticsResult& optics, const XiCluster& c,
+                                const std::vector<Eigen::Vector2d>& positions,
+                                const std::vector<double>& sigma_m, const PointFeatureOptions& options) {
+  std::vector<double> reach;
+  for (int k = c.start + 1; k <= c.end; ++k) reach.push_back(optics.reachability_m[optics.ordering[k]]);
+  const double bound = options.reachability_trim_factor * Median(reach);
+  std::vector<int> members;
+  for (int k = c.start; k <= c.end; ++k) {
+    const int i = optics.ordering[k];
+    // The first point is reached from outside the cluster: its reachability says nothing.
+    if (k == c.start || optics.reachability_m[i] <= bound) members.push_back(i);
+  }
+  if (members.size() < 2) return members;
+  const ClusterStats s = Stats(positions, sigma_m, members);
+  const double radius = 3.0 * s.expected_sigma_m + options.max_object_radius_m;
+  std::vector<int> kept;
+  for (int i : members) {
+    if ((positions[i] - s.mean).norm() <= radius) kept.push_back(i);
+  }
+  return kept;
+}
+
+// Pole-like: small extent against the expected scatter, not elongated (eigenvalues of the
+// covariance).
+bool IsPoleLike(const ClusterStats& s, int num_points, const PointFeatureOptions& options) {
+  if (num_points < options.min_points) return false;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(s.covariance);
+  const double major_std = std::sqrt(std::max(eig.eigenvalues()(1), 0.0));
+  const double minor_std = std::sqrt(std::max(eig.eigenvalues()(0), 0.0));
+  const double allowed = options.max_extent_k_sigma *
+                         std::sqrt(s.expected_sigma_m * s.expected_sigma_m +
+                                   0.25 * options.max_object_radius_m * options.max_object_radius_m);
+  if (major_std > allowed) return false;
+  // Elongation against the larger of the minor axis and the expected scatter: a few points
+  // of a compact target may line up by chance.
+  return major_std <= options.max_elongation * std::max(minor_std, 0.5 * s.expected_sigma_m);
+}
+
+// Uniform grid over all positions for the isolation test.
+class PointGrid {
+ public:
+  PointGrid(const std::vector<Eigen::Vector2d>& points, double cell_m) : points_(points), cell_m_(cell_m) {
+    for (size_t i = 0; i < points.size(); ++i) cells_[Key(Cell(points[i].x()), Cell(points[i].y()))].push_back(static_cast<int>(i));
+  }
+  // Points within (inner_m, outer_m] of center that are not flagged in `exclude`.
+  int CountInRing(const Eigen::Vector2d& center, double inner_m, double outer_m,
+                  const std::vector<char>& exclude) const {
+    const int64_t x0 = Cell(center.x() - outer_m), x1 = Cell(center.x() + outer_m);
+    const int64_t y0 = Cell(center.y() - outer_m), y1 = Cell(center.y() + outer_m);
+    int count = 0;
+    for (int64_t x = x0; x <= x1; ++x) {
+      for (int64_t y = y0; y <= y1; ++y) {
+        const auto it = cells_.find(Key(x, y));
+        if (it == cells_.end()) continue;
+        for (int i : it->second) {
+          if (exclude[i]) continue;
+          const double d = (points_[i] - center).norm();
+          if (d > inner_m && d <= outer_m) ++count;
+        }
+      }
+    }
+    return count;
+  }
+
+ private:
+  int64_t Cell(double v) const { return static_cast<int64_t>(std::floor(v / cell_m_)); }
+  static int64_t Key(int64_t x, int64_t y) { return (x << 32) ^ (y & 0xffffffff); }
+  const std::vector<Eigen::Vector2d>& points_;
+  double cell_m_;
+  std::unordered_map<int64_t, std::vector<int>> cells_;
+};
+
+RadarFeature MakePointFeature(const ClusterStats& s, std::vector<int> members,
+                              const PointFeatureOptions& options) {
+  RadarFeature f;
+  f.kind = ObservationKind::kPoint;
+  f.position_in_vehicle = s.mean;
+  // Covariance of the mean: the sample covariance over n, its eigenvalues floored at the
+  // expected per-point scatter over n, plus a floor for what averaging cannot remove.
+  const double n = static_cast<double>(members.size());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(s.covariance);
+  Eigen::Vector2d ev = eig.eigenvalues();
+  for (int k = 0; k < 2; ++k) ev(k) = std::max(ev(k), s.expected_sigma_m * s.expected_sigma_m) / n;
+  f.position_covariance = eig.eigenvectors() * ev.asDiagonal() * eig.eigenvectors().transpose() +
+                          options.min_sigma_m * options.min_sigma_m * Eigen::Matrix2d::Identity();
+  f.sigma_m = std::sqrt(ev.maxCoeff() + options.min_sigma_m * options.min_sigma_m);
+  f.point_indices = std::move(members);
+  f.compatible_classes = CompatibleClasses(ObservationKind::kPoint);
+  return f;
+}
+
+RadarFeature MakeLineFeature(const LineSegmentFit& fit) {
+  RadarFeature f;
+  f.kind = ObservationKind::kLine;
+  f.segment_in_vehicle = fit.segment;
+  f.line_phi_rad = fit.phi_rad;
+  f.line_rho_m = fit.rho_m;
+  f.line_covariance = fit.covariance;
+  // Perpendicular displacement at the midpoint m: d = d_rho - (dn/dphi . m) d_phi.
+  const Eigen::Vector2d mid = 0.5 * (fit.segment.a + fit.segment.b);
+  const Eigen::Vector2d dn_dphi(-std::sin(fit.phi_rad), std::cos(fit.phi_rad));
+  const Eigen::Vector2d j(-dn_dphi.dot(mid), 1.0);
+  f.sigma_m = std::sqrt(std::max(0.0, j.dot(fit.covariance * j)));
+  f.point_indices = fit.point_indices;
+  f.compatible_classes = CompatibleClasses(ObservationKind::kLine);
+  return f;
+}
+
+}  // namespace
+
+const std::vector<LandmarkClass>& CompatibleClasses(ObservationKind kind) {
+  static const std::vector<LandmarkClass> kPoint = {LandmarkClass::kPole, LandmarkClass::kTree,
+                                                    LandmarkClass::kCorner};
+  static const std::vector<LandmarkClass> kLine = {LandmarkClass::kWall, LandmarkClass::kFence,
+                                                   LandmarkClass::kCurb, LandmarkClass::kGuardrail};
+  return kind == ObservationKind::kPoint ? kPoint : kLine;
+}
+
+Status PointFeatureOptions::Validate() const {
+  if (max_object_radius_m < 0.0) return InvalidArgumentError("max_object_radius_m must be >= 0");
+  if (!(max_extent_k_sigma > 0.0)) return InvalidArgumentError("max_extent_k_sigma must be > 0");
+  if (!(max_elongation >= 1.0)) return InvalidArgumentError("max_elongation must be >= 1");
+  if (!(reachability_trim_factor >= 1.0)) {
+    return InvalidArgumentError("reachability_trim_factor must be >= 1");
+  }
+  if (min_points < 2) return InvalidArgumentError("point feature min_points must be >= 2");
+  if (isolation_radius_m < 0.0 || max_isolation_share < 0.0) {
+    return InvalidArgumentError("point feature isolation_radius_m and max_isolation_share must be >= 0");
+  }
+  if (min_sigma_m < 0.0) return InvalidArgumentError("point feature min_sigma_m must be >= 0");
+  return Status::Ok();
+}
+
+Status FeatureOptions::Validate() const {
+  RL_RETURN_IF_ERROR(optics.Validate());
+  RL_RETURN_IF_ERROR(xi.Validate());
+  RL_RETURN_IF_ERROR(points.Validate());
+  RL_RETURN_IF_ERROR(lines.Validate());
+  if (!(line_inlier_k_sigma > 0.0)) return InvalidArgumentError("line_inlier_k_sigma must be > 0");
+  if (!(min_line_threshold_m > 0.0)) return InvalidArgumentError("min_line_threshold_m must be > 0");
+  return Status::Ok();
+}
+
+FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
+                                  const std::vector<double>& position_sigma_m,
+                                  const FeatureOptions& options) {
+  RL_CHECK(options.Validate().ok());
+  RL_CHECK(positions.size() == position_sigma_m.size());
+  FeatureExtraction out;
+  out.num_input_points = static_cast<int>(positions.size());
+  if (positions.empty()) return out;
+
+  // Step 2: OPTICS and the xi cluster hierarchy.
+  const OpticsResult optics = ComputeOptics(positions, options.optics);
+  const XiClustering xi = ExtractXiClusters(optics, options.xi);
+  out.num_xi_clusters = static_cast<int>(xi.hierarchy.size());
+
+  // The largest pole-like cluster wins: clusters by size, largest first; a cluster is taken when
+  // it is pole-like and none of its points is in a feature already (xi clusters nest, so a
+  // rejected parent, e.g. a pole with the wall behind it, leaves its children to be examined).
+  std::vector<XiCluster> by_size = xi.hierarchy;
+  std::stable_sort(by_size.begin(), by_size.end(), [](const XiCluster& a, const XiCluster& b) {
+    return a.end - a.start > b.end - b.start;
+  });
+  std::vector<char> used(positions.size(), 0);
+  std::vector<char> in_cluster(positions.size(), 0);
+  const PointGrid grid(positions, 1.0);
+  for (const XiCluster& c : by_size) {
+    bool free = true;
+    for (int k = c.start; k <= c.end && free; ++k) free = !used[optics.ordering[k]];
+    if (!free) continue;
+    std::vector<int> members = TrimmedMembers(optics, c, positions, position_sigma_m, options.points);
+    if (static_cast<int>(members.size()) < options.points.min_points) continue;
+    const ClusterStats stats = Stats(positions, position_sigma_m, members);
+    if (!IsPoleLike(stats, static_cast<int>(members.size()), options.points)) continue;
+    // Isolation: few other points in a ring around the cluster.
+    for (int i : members) in_cluster[i] = 1;
+    const double cluster_radius = 3.0 * stats.expected_sigma_m + options.points.max_object_radius_m;
+    const int around = grid.CountInRing(stats.mean, cluster_radius,
+                                        cluster_radius + options.points.isolation_radius_m, in_cluster);
+    for (int i : members) in_cluster[i] = 0;
+    if (around > std::max(2.0, options.points.max_isolation_share * members.size())) continue;
+    // The whole cluster interval is claimed (its nested children are the same object); only the
+    // trimmed members make the feature and leave the point set.
+    for (int i : members) used[i] = 1;
+    for (int k = c.start; k <= c.end; ++k) used[optics.ordering[k]] |= 2;
+    out.num_points_in_point_features += static_cast<int>(members.size());
+    out.features.push_back(MakePointFeature(stats, std::move(members), options.points));
+    ++out.num_point_features;
+  }
+
+  // Step 3: MSAC lines on the points not in a point feature.
+  std::vector<int> rest;
+  std::vector<double> rest_sigma;
+  for (size_t i = 0; i < positions.size(); ++i) {
+    if (used[i] & 1) continue;
+    rest.push_back(static_cast<int>(i));
+    rest_sigma.push_back(position_sigma_m[i]);
+  }
+  LineMsacOptions line_options = options.lines;
+  if (options.derive_line_threshold && !rest_sigma.empty()) {
+    line_options.inlier_threshold_m =
+        std::max(options.min_line_threshold_m, options.line_inlier_k_sigma * Median(rest_sigma));
+  }
+  out.line_threshold_m = line_options.inlier_threshold_m;
+  if (static_cast<int>(rest.size()) >= line_options.min_points) {
+    const LineMsacResult lines = ExtractLines(positions, rest, line_options);
+    for (const LineSegmentFit& fit : lines.lines) {
+      out.num_points_in_line_features += static_cast<int>(fit.point_indices.size());
+      out.features.push_back(MakeLineFeature(fit));
+      ++out.num_line_features;
+    }
+  }
+  return out;
+}
+
+FeatureExtraction ExtractFeatures(const AggregatedWindow& window, const FeatureOptions& options) {
+  std::vector<int> index_in_points;
+  const std::vector<Eigen::Vector2d> positions = window.StaticPositions(&index_in_points);
+  std::vector<double> sigma;
+  sigma.reserve(positions.size());
+  for (int i : index_in_points) sigma.push_back(window.points[i].position_sigma_m);
+  FeatureExtraction out = ExtractFeatures(positions, sigma, options);
+  for (RadarFeature& f : out.features) {
+    for (int& i : f.point_indices) i = index_in_points[i];
+  }
+  return out;
+}
+
+FeatureRecord ToFeatureRecord(const RadarFeature& feature, Timestamp t) {
+  FeatureRecord r;
+  r.t = t;
+  r.kind = feature.kind;
+  if (feature.kind == ObservationKind::kPoint) {
+    r.p0_in_vehicle = feature.position_in_vehicle;
+    r.p1_in_vehicle = feature.position_in_vehicle;
+  } else {
+    r.p0_in_vehicle = feature.segment_in_vehicle.a;
+    r.p1_in_vehicle = feature.segment_in_vehicle.b;
+  }
+  r.sigma_m = feature.sigma_m;
+  r.n_points = feature.num_points();
+  return r;
+}
+
+}  // namespace rl::radar

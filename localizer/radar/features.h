@@ -1,0 +1,117 @@
+#pragma once
+
+// Radar landmark features of one aggregation window (paper Sec. III-C, Steps 2 and 3):
+// pole-like OPTICS clusters become point features, MSAC lines on the remaining points become
+// line features. Entry point of the feature extraction; Step 1 is aggregation.h.
+//
+//   AggregatedWindow window = AggregateWindow(scans, info, motion, t_end, {});
+//   FeatureExtraction x = ExtractFeatures(window, FeatureOptions{});
+//
+// Frames: everything is in the vehicle frame at the window end (metres).
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/drive_data.h"
+#include "common/landmark_class.h"
+#include "common/segment.h"
+#include "common/status.h"
+#include "localizer/radar/aggregation.h"
+#include "localizer/radar/line_msac.h"
+#include "localizer/radar/optics.h"
+
+namespace rl::radar {
+
+// Which clusters are pole-like. The bounds scale with the expected scatter of the cluster's
+// points (AggregatedPoint::position_sigma_m: sensor range/azimuth sigmas at the cluster's range
+// and the motion-compensation error), so that no per-drive tuning is needed.
+struct PointFeatureOptions {
+  // Largest physical radius of a point landmark (m): a tree trunk with its bark, a lamp mast
+  // with its base. Added in quadrature to the expected scatter.
+  double max_object_radius_m = 0.3;
+  // A cluster is pole-like when the standard deviation along its major axis is at most
+  // max_extent_k_sigma * sqrt(sigma_expected^2 + max_object_radius_m^2 / 4).
+  double max_extent_k_sigma = 2.0;
+  // ... and its axes' standard deviations differ by at most this factor (sqrt of the covariance
+  // eigenvalue ratio): rejects short wall pieces and car flanks.
+  double max_elongation = 3.0;
+  // Points of an xi cluster whose reachability exceeds this multiple of the cluster's median
+  // reachability are not used (an xi cluster keeps the rising tail of the plot up to the next
+  // steep up area), nor points farther than 3 expected sigmas plus the object radius from the
+  // trimmed mean.
+  double reachability_trim_factor = 2.5;
+  // Isolation: a pole stands apart, a piece of a wall or of a car flank does not. Other points
+  // within isolation_radius_m beyond the cluster's radius (3 expected sigmas plus the object
+  // radius) may number at most max_isolation_share of the cluster's points (at least 2).
+  double isolation_radius_m = 1.0;
+  double max_isolation_share = 0.25;
+  // Fewest points of a point feature after trimming.
+  int min_points = 4;
+  // Floor of the point-feature position sigma (m).
+  double min_sigma_m = 0.03;
+
+  Status Validate() const;
+};
+
+struct FeatureOptions {
+  OpticsOptions optics;
+  XiOptions xi;
+  PointFeatureOptions points;
+  LineMsacOptions lines;
+  // When true, the line inlier threshold is line_inlier_k_sigma times the median expected
+  // position sigma of the window's points (derived from the sensors); else lines.inlier_threshold_m.
+  bool derive_line_threshold = true;
+  double line_inlier_k_sigma = 2.0;
+  double min_line_threshold_m = 0.2;
+
+  Status Validate() const;
+};
+
+// One radar landmark feature in the vehicle frame at the window end.
+struct RadarFeature {
+  ObservationKind kind = ObservationKind::kPoint;
+  // kPoint: the cluster mean and its covariance (m^2).
+  Eigen::Vector2d position_in_vehicle = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d position_covariance = Eigen::Matrix2d::Zero();
+  // kLine: the segment, and the line n . p = rho (n = (cos phi, sin phi)) with the covariance
+  // of (phi_rad, rho_m).
+  Segment2 segment_in_vehicle;
+  double line_phi_rad = 0.0;
+  double line_rho_m = 0.0;
+  Eigen::Matrix2d line_covariance = Eigen::Matrix2d::Zero();
+  // One scalar 1-sigma position uncertainty (m): the major axis for points, the perpendicular
+  // sigma at the segment's midpoint for lines (features.csv `sigma`).
+  double sigma_m = 0.0;
+  // The points that made the feature: indices into the input positions.
+  std::vector<int> point_indices;
+  int num_points() const { return static_cast<int>(point_indices.size()); }
+  // Map classes the feature may be associated with (paper Sec. III-A): points with poles,
+  // trees and corners, lines with walls, fences, curbs and guard rails.
+  std::vector<LandmarkClass> compatible_classes;
+};
+
+const std::vector<LandmarkClass>& CompatibleClasses(ObservationKind kind);
+
+struct FeatureExtraction {
+  std::vector<RadarFeature> features;
+  int num_input_points = 0;
+  int num_xi_clusters = 0;       // Clusters of the xi hierarchy.
+  int num_point_features = 0;
+  int num_line_features = 0;
+  int num_points_in_point_features = 0;
+  int num_points_in_line_features = 0;
+  double line_threshold_m = 0.0;  // The MSAC threshold used.
+};
+
+// Steps 2 and 3 on positions with their expected 1-sigma scatter (same size).
+FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
+                                  const std::vector<double>& position_sigma_m,
+                                  const FeatureOptions& options);
+// On the static points of a window; point_indices then index window.points.
+FeatureExtraction ExtractFeatures(const AggregatedWindow& window, const FeatureOptions& options);
+
+// The features.csv record of a feature at the window end time.
+FeatureRecord ToFeatureRecord(const RadarFeature& feature, Timestamp t);
+
+}  // namespace rl::radar
