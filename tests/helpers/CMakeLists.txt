@@ -49,10 +49,3 @@ if(TARGET rl_sim)
   target_include_directories(rl_sim_test_helpers PUBLIC ${CMAKE_SOURCE_DIR})
   target_link_libraries(rl_sim_test_helpers PUBLIC rl_sim rl_test_helpers rl_common)
 endif()
-
-# Graph localizer tests and benchmarks: synthetic stadium drives (no gtest inside).
-if(TARGET rl_slam)
-  add_library(rl_slam_test_scenes slam_scenes.cc)
-  target_include_directories(rl_slam_test_scenes PUBLIC ${CMAKE_SOURCE_DIR})
-  target_link_libraries(rl_slam_test_scenes PUBLIC rl_slam rl_common)
-endif()
