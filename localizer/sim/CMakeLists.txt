@@ -13,6 +13,7 @@ add_library(rl_sim
   world_terminal.cc
   world_lanelet.cc
   drive_simulator.cc
+  realism.cc
 )
 target_include_directories(rl_sim PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rl_sim PUBLIC rl_common Eigen3::Eigen)

@@ -19,6 +19,11 @@ double RangeFactor(double r, const RadarModelOptions& o) {
   return 1.0 / (1.0 + q * q);
 }
 
+double Beam(double az, const RadarModelOptions& o) {
+  const double q = az / o.beam_sigma_rad;
+  return std::exp(-0.5 * q * q);
+}
+
 int Binomial(int n, double p, Rng* rng) {
   int k = 0;
   for (int i = 0; i < n; ++i) k += rng->Bernoulli(p) ? 1 : 0;
@@ -85,7 +90,7 @@ SimulatedScan SimulateRadarScan(const Scene& scene, const VehicleState& state,
       const double c = h.cos_incidence;
       const double p = o.surface_p * h.info->reflectivity *
                        (o.surface_grazing + (1.0 - o.surface_grazing) * std::pow(c, o.surface_incidence_exponent)) *
-                       RangeFactor(h.distance_m, o);
+                       RangeFactor(h.distance_m, o) * Beam(az, o);
       if (!rng->Bernoulli(std::min(1.0, p))) continue;
       Target t;
       t.p_map = h.point_m;
@@ -132,7 +137,7 @@ SimulatedScan SimulateRadarScan(const Scene& scene, const VehicleState& state,
       case LandmarkClass::kCorner: n_max = static_cast<int>(o.corner_max_detections); p = o.corner_p; rcs = 8; spread = 0.05; break;
       default: n_max = static_cast<int>(o.pole_max_detections); p = o.pole_p; rcs = 0; spread = 0.03; break;
     }
-    const int n = Binomial(n_max, p * RangeFactor(r, o), rng);
+    const int n = Binomial(n_max, std::min(1.0, p * RangeFactor(r, o) * Beam(az, o)), rng);
     if (n == 0) continue;
     const Eigen::Vector2d u = (lm.position_m - origin) / r;
     const Eigen::Vector2d surface = lm.position_m - lm.radius_m * u;
@@ -149,7 +154,7 @@ SimulatedScan SimulateRadarScan(const Scene& scene, const VehicleState& state,
     const Scatterer& sc = scene.world().scatterers[i];
     double r, az;
     if (!in_fov(sc.position_m, &r, &az)) continue;
-    if (!rng->Bernoulli(o.scatterer_p * sc.strength * RangeFactor(r, o))) continue;
+    if (!rng->Bernoulli(o.scatterer_p * sc.strength * RangeFactor(r, o) * Beam(az, o))) continue;
     if (scene.Occluded(origin, sc.position_m, 0.2)) continue;
     Target t;
     t.p_map = sc.position_m;

@@ -26,18 +26,21 @@ namespace rl::sim {
 struct RadarModelOptions {
   double fan_step_rad = 0.0087;    // Ray spacing over the FoV for extended surfaces (0.5 deg).
   // Surface hit: p = surface_p * reflectivity * (grazing + (1 - grazing) * cos^k) * f(range).
-  double surface_p = 0.55;
-  double surface_grazing = 0.06;
+  double surface_p = 1.0;
+  double surface_grazing = 0.15;
   double surface_incidence_exponent = 3.0;
-  double range_scale_m = 45.0;     // f(r) = 1 / (1 + (r / range_scale)^2).
+  double range_scale_m = 80.0;     // f(r) = 1 / (1 + (r / range_scale)^2).
+  // Antenna pattern: every detection probability is scaled by exp(-az^2 / (2 sigma^2)), which
+  // gives the real sensors' azimuth histogram (peaked at the boresight, few beyond +-50 deg).
+  double beam_sigma_rad = 0.5;
   double pole_max_detections = 3;  // Per scan and object; each with p = point_p * f(r).
   double pole_p = 0.8;
   double tree_max_detections = 4;
   double tree_p = 0.6;
   double corner_max_detections = 2;
   double corner_p = 0.8;
-  double scatterer_p = 0.5;
-  double scatterer_range_m = 50.0; // Scatterers are weak: not seen beyond this.
+  double scatterer_p = 0.9;
+  double scatterer_range_m = 80.0; // Scatterers are weak: not seen beyond this.
   double ghost_probability = 0.03; // Per detection: a mirror image across a wall of the scan.
   double clutter_per_scan = 2.0;   // Poisson mean of random false detections.
   double min_range_m = 0.5;

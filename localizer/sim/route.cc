@@ -148,9 +148,37 @@ StatusOr<std::vector<RoutePoint>> WalkDirected(const World& world, const RouteOp
     if (world.roads[a].points_m.size() < 2) continue;
     for (int b = 0; b < n; ++b) {
       if (a == b || world.roads[b].points_m.size() < 2) continue;
-      if ((world.roads[a].points_m.back() - world.roads[b].points_m.front()).norm() < 0.5) {
-        successors[a].push_back(b);
+      const auto& pa = world.roads[a].points_m;
+      const auto& pb = world.roads[b].points_m;
+      if ((pa.back() - pb.front()).norm() >= 0.5) continue;
+      // A successor continues in about the same direction (no U-turn onto the opposite lane).
+      const Eigen::Vector2d da = pa.back() - pa[pa.size() - 2], db = pb[1] - pb.front();
+      if (da.dot(db) > 0.5 * da.norm() * db.norm()) successors[a].push_back(b);
+    }
+  }
+  std::vector<bool> turnaround(n, false);
+  // At the edge of the mapped area: turn around onto the nearest lanelet that starts close to
+  // the end and runs the other way (the opposite lane).
+  for (int a = 0; a < n; ++a) {
+    const auto& pa = world.roads[a].points_m;
+    if (!successors[a].empty() || pa.size() < 2) continue;
+    const Eigen::Vector2d da = pa.back() - pa[pa.size() - 2];
+    int best = -1;
+    double best_d = 12.0;
+    for (int b = 0; b < n; ++b) {
+      const auto& pb = world.roads[b].points_m;
+      if (b == a || pb.size() < 2) continue;
+      const double d = (pa.back() - pb.front()).norm();
+      const Eigen::Vector2d db = pb[1] - pb.front();
+      // At least 5 m apart: a car cannot turn on a tighter half circle.
+      if (d >= 5.0 && d < best_d && da.dot(db) < -0.5 * da.norm() * db.norm()) {
+        best_d = d;
+        best = b;
       }
+    }
+    if (best >= 0) {
+      successors[a].push_back(best);
+      turnaround[a] = true;
     }
   }
   // Prune lanelets that lead nowhere, so the walk does not end early; keep all when nothing
@@ -192,7 +220,24 @@ StatusOr<std::vector<RoutePoint>> WalkDirected(const World& world, const RouteOp
       route.push_back(rp);
     }
     if (next.empty()) break;  // End of the network: the drive stops here.
+    const int prev = cur;
     cur = next[rng.UniformInt(static_cast<int>(next.size()))];
+    if (turnaround[prev]) {
+      // A half circle from the end of this lane to the start of the opposite one, bulging
+      // forward.
+      const auto& pa = world.roads[prev].points_m;
+      const Eigen::Vector2d a = pa.back(), b = world.roads[cur].points_m.front();
+      const Eigen::Vector2d c = 0.5 * (a + b), f = (pa.back() - pa[pa.size() - 2]).normalized();
+      const double r = std::max(0.5 * (b - a).norm(), 0.5);
+      const Eigen::Vector2d u = (b - a).norm() > 1e-6 ? Eigen::Vector2d((a - c) / (0.5 * (b - a).norm())) : Eigen::Vector2d(-f.y(), f.x());
+      for (int k = 1; k < 12; ++k) {
+        const double phi = M_PI * k / 12.0;
+        RoutePoint rp = MakePoint(world, c + r * (std::cos(phi) * u + std::sin(phi) * f), prev, false);
+        rp.lane_offset_m = 0.0;
+        length += (rp.position_m - route.back().position_m).norm();
+        route.push_back(rp);
+      }
+    }
   }
   return route;
 }

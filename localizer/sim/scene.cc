@@ -36,7 +36,7 @@ Scene::Scene(const World& world) : world_(&world), grid_(8.0) {
     SurfaceInfo s;
     s.kind = SurfaceInfo::Kind::kStaticBox;
     s.index = static_cast<int>(i);
-    s.reflectivity = 1.2;
+    s.reflectivity = 0.8;
     s.rcs_dbsm = 10.0;
     const int tag = static_cast<int>(surfaces_.size());
     surfaces_.push_back(s);
@@ -51,7 +51,7 @@ Scene::Scene(const World& world) : world_(&world), grid_(8.0) {
   for (const auto& s : world.scatterers) pts.push_back(s.position_m);
   scatterer_grid_.Build(pts);
   mover_info_.kind = SurfaceInfo::Kind::kMovingBox;
-  mover_info_.reflectivity = 1.2;
+  mover_info_.reflectivity = 0.8;
   mover_info_.rcs_dbsm = 10.0;
 }
 

@@ -21,9 +21,9 @@ Traffic Traffic::Plan(const Trajectory& ego, const TrafficOptions& options, uint
     // Present in alternating windows: it turns off and a new one pulls in later.
     double t = rng.Uniform(0.0, 20.0);
     while (t < duration) {
-      Actor a{Mode::kLead, new_id("car"), "car", 4.5, 1.8, t, t + rng.Uniform(40.0, 120.0)};
+      Actor a{Mode::kLead, new_id("car"), "car", 4.5, 1.8, t, t + rng.Uniform(30.0, 90.0)};
       traffic.actors_.push_back(a);
-      t = a.t_end_s + rng.Uniform(15.0, 60.0);
+      t = a.t_end_s + rng.Uniform(30.0, 90.0);
     }
   }
   if (options.oncoming_per_min > 0.0) {

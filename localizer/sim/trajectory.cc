@@ -109,8 +109,32 @@ Eigen::Vector2d LanePath::Offset(double s_m, double left_m) const {
   return p.position_m + left_m * Eigen::Vector2d(-std::sin(p.heading_rad), std::cos(p.heading_rad));
 }
 
-LanePath BuildLanePath(const std::vector<RoutePoint>& route, double smoothing_m,
+// Drops repeated vertices and vertices where the polyline doubles back on itself (map seams,
+// lanelets that meet at an angle): a vehicle cannot follow a cusp.
+std::vector<RoutePoint> RemoveCusps(std::vector<RoutePoint> r) {
+  for (bool changed = true; changed;) {
+    changed = false;
+    std::vector<RoutePoint> out;
+    for (size_t i = 0; i < r.size(); ++i) {
+      if (!out.empty() && (r[i].position_m - out.back().position_m).norm() < 0.05) continue;
+      if (out.size() >= 1 && i + 1 < r.size()) {
+        const Eigen::Vector2d in = r[i].position_m - out.back().position_m;
+        const Eigen::Vector2d next = r[i + 1].position_m - r[i].position_m;
+        if (in.dot(next) < -0.2 * in.norm() * next.norm()) {
+          changed = true;
+          continue;
+        }
+      }
+      out.push_back(r[i]);
+    }
+    r = std::move(out);
+  }
+  return r;
+}
+
+LanePath BuildLanePath(const std::vector<RoutePoint>& raw_route, double smoothing_m,
                        std::vector<double>* junction_s_m) {
+  const std::vector<RoutePoint> route = RemoveCusps(raw_route);
   std::vector<PathPoint> pts = Resample(route, LanePath::kPathStepM, junction_s_m);
   ComputeGeometry(&pts);
   // Lane offset: keep right of the centreline.

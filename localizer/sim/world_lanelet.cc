@@ -176,7 +176,10 @@ StatusOr<World> BuildLaneletWorld(std::string_view osm_xml, const LaneletWorldOp
   World world;
   world.name = "karlsruhe";
   world.origin = {0.5 * (lat_lo + lat_hi), 0.5 * (lon_lo + lon_hi)};
-  world.directed_roads = true;
+  // The example map's lanelet graph is small and has many dead ends at its edges; the route
+  // walks the undirected graph of lane centrelines (shared end points) instead, so the drive
+  // can be long. The ego may drive a one-way lane against its direction.
+  world.directed_roads = false;
   RL_ASSIGN_OR_RETURN(auto proj, Projection::LocalTransverseMercator(world.origin));
   std::map<int64_t, std::vector<Eigen::Vector2d>> way_points;
   for (const auto& w : d.ways) {
@@ -240,7 +243,9 @@ StatusOr<World> BuildLaneletWorld(std::string_view osm_xml, const LaneletWorldOp
         (lp.front() - rp.back()).norm() + (lp.back() - rp.front()).norm()) {
       std::reverse(rp.begin(), rp.end());
     }
-    const int n = 20;
+    double bound_len = 0.0;
+    for (size_t k = 1; k < lp.size(); ++k) bound_len += (lp[k] - lp[k - 1]).norm();
+    const int n = std::clamp(static_cast<int>(bound_len), 5, 400);  // About 1 m spacing.
     const auto ls = Resample(lp, n), rs = Resample(rp, n);
     std::vector<Eigen::Vector2d> centre(n);
     double width = 0.0;
@@ -254,11 +259,6 @@ StatusOr<World> BuildLaneletWorld(std::string_view osm_xml, const LaneletWorldOp
     if (dir.x() * to_left.y() - dir.y() * to_left.x() < 0.0) std::reverse(centre.begin(), centre.end());
     Road road{"relation/" + std::to_string(r.id), "lanelet", centre, width, 8.3, false, false};
     world.roads.push_back(road);
-    if (TagOf(r.tags, "one_way") == "no") {
-      std::reverse(road.points_m.begin(), road.points_m.end());
-      road.id += "#reverse";
-      world.roads.push_back(road);
-    }
   }
   if (world.roads.empty()) return InvalidArgumentError("OSM file has no drivable lanelet (relation type=lanelet, subtype road)");
   return world;

@@ -6,8 +6,8 @@
 //   fence -> fence; guard_rail -> guardrail (its posts become radar scatterers every 2 m);
 //   traffic_sign, traffic_light -> pole (at the way's midpoint); virtual and the rest: ignored.
 // Lanelets (relations type=lanelet, subtype road/highway) give the driving lanes: the centre
-// line between the left and right bound, in driving direction (both directions if one_way=no);
-// a route follows successor lanelets whose ends meet.
+// line between the left and right bound; a route walks the undirected graph of these centre
+// lines (lanelets meet at shared end points), on the lane centre.
 
 #include <cstdint>
 #include <string>

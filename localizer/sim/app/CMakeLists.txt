@@ -5,6 +5,8 @@ add_executable(drivesim
   make_world_command.cc
   world_sources.cc
   drive_writer.cc
+  compare_command.cc
+  svg_plot.cc
 )
 target_link_libraries(drivesim PRIVATE rl_sim rl_io rl_common)
 target_compile_definitions(drivesim PRIVATE

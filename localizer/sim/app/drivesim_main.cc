@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   if (argc >= 2) {
     const std::string first = argv[1];
     if (first == "make-world") return rl::sim::RunMakeWorldCommand(argc - 1, argv + 1);
+    if (first == "compare") return rl::sim::RunCompareCommand(argc - 1, argv + 1);
     if (first == "generate") return rl::sim::RunGenerateCommand(argc - 1, argv + 1);
     if (first.rfind("-", 0) != 0) {
       std::cerr << "drivesim: unknown command '" << first
