@@ -52,8 +52,12 @@ TEST(SqliteMapStore, MigratesAnEmptyFileToTheLatestSchema) {
   EXPECT_EQ(info.tile_level, Tiling::kDefaultLevel);
   store.reset();
   // The sqlite3 tool sees every migration, WAL mode and the R*Tree.
+  std::string all_versions;
+  for (const sqlite::Migration& m : sqlite::Migrations()) {
+    all_versions += (all_versions.empty() ? "" : ",") + std::to_string(m.version);
+  }
   EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT group_concat(version) FROM schema_version'"),
-            "1,2\n");
+            all_versions + "\n");
   EXPECT_EQ(RunCommand("sqlite3 " + path + " 'PRAGMA journal_mode'"), "wal\n");
   EXPECT_NE(RunCommand("sqlite3 " + path + " .schema").find("USING rtree"), std::string::npos);
   // Reopening migrates nothing and keeps the level even when another one is asked for.
@@ -301,6 +305,59 @@ TEST(SqliteMapStore, ManyThreadsReadWhileOneWrites) {
   EXPECT_EQ(failures.load(), 0);
   EXPECT_GT(reads.load(), 40);
   EXPECT_EQ(store->GetTile(t).value().landmarks.size(), 41u);
+}
+
+TEST(SqliteMapStore, MigratesAVersion1FileToTheLatestVersion) {
+  const std::string path = testing::MakeTempDir("rl_mapdb") + "/v1.sqlite";
+  {
+    // A file as a version-1 program left it: migration 1 only, one landmark row.
+    auto c = sqlite::Connection::Open(path, /*read_only=*/false, /*create=*/true).value();
+    ASSERT_TRUE(c->Exec("CREATE TABLE schema_version (version INTEGER PRIMARY KEY, "
+                        "applied_unix_s REAL NOT NULL, summary TEXT NOT NULL)").ok());
+    ASSERT_TRUE(c->Exec(sqlite::Migrations()[0].sql).ok());
+    ASSERT_TRUE(c->Exec("INSERT INTO schema_version VALUES (1, 0, 'v1');"
+                        "INSERT INTO meta VALUES ('tile_level', '16');").ok());
+  }
+  MapStoreOptions ro;
+  ro.read_only = true;
+  const auto old = OpenMapStore(path, ro);
+  ASSERT_FALSE(old.ok());  // A reader does not migrate: it says how to.
+  EXPECT_EQ(old.status().code(), Status::Code::kFailedPrecondition);
+  EXPECT_NE(old.status().message().find("mapctl migrate"), std::string::npos);
+  {
+    auto store = OpenMapStore(path).value();
+    EXPECT_EQ(store->SchemaVersion(), sqlite::LatestSchemaVersion());
+    EditBatch batch;
+    batch.upserts.push_back(MakePoint("keep", LandmarkClass::kPole, kHamburgLat, kHamburgLon));
+    ASSERT_TRUE(store->Apply(batch).ok());
+  }
+  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT count(*) FROM change_proposals'"), "0\n");
+  EXPECT_TRUE(OpenMapStore(path, ro).value()->GetLandmarkBySourceId("keep").ok());
+}
+
+TEST(SqliteMapStore, CircleAndRevisionQueries) {
+  auto store = MakeTempStore();
+  for (int i = 0; i < 3; ++i) {
+    EditBatch batch;
+    batch.author = "op" + std::to_string(i);
+    batch.comment = "edit " + std::to_string(i);
+    batch.upserts.push_back(MakePoint("p" + std::to_string(i), LandmarkClass::kPole,
+                                      kHamburgLat + 0.01 * i, kHamburgLon));
+    ASSERT_TRUE(store->Apply(batch).ok());
+  }
+  const std::vector<RevisionInfo> revs = store->GetRevisionsSince(Revision(1), 10).value();
+  ASSERT_EQ(revs.size(), 2u);
+  EXPECT_EQ(revs[0].revision, Revision(2));
+  EXPECT_EQ(revs[0].author, "op1");
+  EXPECT_EQ(revs[1].comment, "edit 2");
+  EXPECT_EQ(revs[1].num_changes, 1);
+  // 100 m around the first point finds its tile only; 2.5 km finds all three tiles.
+  const std::vector<TileRef> near =
+      store->TilesInCircle(LatLon{kHamburgLat, kHamburgLon}, 100.0, 100).value();
+  ASSERT_EQ(near.size(), 1u);
+  EXPECT_EQ(near[0].revision, Revision(1));
+  EXPECT_EQ(store->TilesInCircle(LatLon{kHamburgLat + 0.01, kHamburgLon}, 2500.0, 1000).value().size(), 3u);
+  EXPECT_EQ(store->GetTileRef(near[0].id).value().revision, Revision(1));
 }
 
 TEST(SqliteMapStore, QueryAgreesWithTheSqlite3Tool) {
