@@ -1,0 +1,2 @@
+add_executable(mapserver mapserver_main.cc)
+target_link_libraries(mapserver PRIVATE rl_server rl_server_http rl_mapdb rl_common)
