@@ -3,6 +3,7 @@
 #include <sqlite3.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -299,11 +300,16 @@ TEST(SqliteMapStore, ManyThreadsReadWhileOneWrites) {
     batch.upserts.push_back(MakePoint("p" + std::to_string(i), LandmarkClass::kPole,
                                       kHamburgLat + 1e-6 * i, kHamburgLon));
     ASSERT_TRUE(store->Apply(batch).ok());
+    // Let the readers catch up so reads interleave with writes even on a loaded machine.
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (reads.load() < 3 * (i + 1) && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
   }
   stop = true;
   for (std::thread& th : readers) th.join();
   EXPECT_EQ(failures.load(), 0);
-  EXPECT_GT(reads.load(), 40);
+  EXPECT_GE(reads.load(), 120);
   EXPECT_EQ(store->GetTile(t).value().landmarks.size(), 41u);
 }
 
