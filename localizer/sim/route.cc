@@ -43,25 +43,12 @@ Graph BuildUndirectedGraph(const World& world) {
   return g;
 }
 
-// Removes vertices of degree < 2 until none is left (the graph's 2-core).
-std::vector<bool> TwoCore(const Graph& g) {
-  std::vector<bool> alive(g.vertex_m.size(), true);
-  std::vector<int> degree(g.vertex_m.size());
-  std::vector<int> queue;
-  for (size_t v = 0; v < g.vertex_m.size(); ++v) {
-    degree[v] = static_cast<int>(g.adjacent[v].size());
-    if (degree[v] < 2) queue.push_back(static_cast<int>(v));
-  }
-  while (!queue.empty()) {
-    const int v = queue.back();
-    queue.pop_back();
-    if (!alive[v]) continue;
-    alive[v] = false;
-    for (const auto& [w, road] : g.adjacent[v]) {
-      if (alive[w] && --degree[w] < 2) queue.push_back(w);
-    }
-  }
-  return alive;
+// Turns sharper than this are not driven (they are map seams or lanes meeting in a V).
+constexpr double kMaxTurnRad = 1.75;
+
+double TurnAngle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+  const Eigen::Vector2d u = b - a, w = c - b;
+  return std::abs(WrapAngle(std::atan2(w.y(), w.x()) - std::atan2(u.y(), u.x())));
 }
 
 RoutePoint MakePoint(const World& world, const Eigen::Vector2d& p, int road, bool junction) {
@@ -77,45 +64,73 @@ RoutePoint MakePoint(const World& world, const Eigen::Vector2d& p, int road, boo
   return rp;
 }
 
-double TurnAngle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-  const Eigen::Vector2d u = b - a, w = c - b;
-  return std::abs(WrapAngle(std::atan2(w.y(), w.x()) - std::atan2(u.y(), u.x())));
-}
-
 StatusOr<std::vector<RoutePoint>> WalkUndirected(const World& world, const RouteOptions& options) {
   const Graph g = BuildUndirectedGraph(world);
-  const std::vector<bool> alive = TwoCore(g);
+  // States are directed edges u -> v. A state survives if it has a successor v -> w (w != u,
+  // a drivable turn) that survives: pruning to a fixed point leaves exactly the states from
+  // which the walk can go on for ever without a U-turn or a cusp.
+  struct Edge {
+    int from, to, road;
+  };
+  std::vector<Edge> edges;
+  std::vector<std::vector<int>> out_edges(g.vertex_m.size());
+  for (size_t v = 0; v < g.vertex_m.size(); ++v) {
+    for (const auto& [w, road] : g.adjacent[v]) {
+      out_edges[v].push_back(static_cast<int>(edges.size()));
+      edges.push_back({static_cast<int>(v), w, road});
+    }
+  }
+  auto successors = [&](int e, std::vector<int>* out) {
+    out->clear();
+    const Edge& E = edges[e];
+    for (int f : out_edges[E.to]) {
+      const Edge& F = edges[f];
+      if (F.to == E.from) continue;
+      if (TurnAngle(g.vertex_m[E.from], g.vertex_m[E.to], g.vertex_m[F.to]) <= kMaxTurnRad) out->push_back(f);
+    }
+  };
+  std::vector<bool> alive(edges.size(), true);
+  std::vector<int> succ;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (size_t e = 0; e < edges.size(); ++e) {
+      if (!alive[e]) continue;
+      successors(static_cast<int>(e), &succ);
+      bool any = false;
+      for (int f : succ) any = any || alive[f];
+      if (!any) {
+        alive[e] = false;
+        changed = true;
+      }
+    }
+  }
   std::vector<int> starts;
-  for (size_t v = 0; v < alive.size(); ++v) {
-    if (alive[v]) starts.push_back(static_cast<int>(v));
+  for (size_t e = 0; e < edges.size(); ++e) {
+    if (alive[e]) starts.push_back(static_cast<int>(e));
   }
   if (starts.empty()) {
     return FailedPreconditionError("world '" + world.name + "': the road network has no cycle to drive on");
   }
   Rng rng(options.seed, 0x70757465ull);
-  int prev = -1, cur = starts[rng.UniformInt(static_cast<int>(starts.size()))];
-  int prev_road = -1;
+  int cur = starts[rng.UniformInt(static_cast<int>(starts.size()))];
   std::vector<RoutePoint> route;
   double length = 0.0;
+  auto degree = [&](int v) { return static_cast<int>(g.adjacent[v].size()); };
+  route.push_back(MakePoint(world, g.vertex_m[edges[cur].from], edges[cur].road, degree(edges[cur].from) >= 3));
   while (length < options.min_length_m) {
-    std::vector<std::pair<int, int>> next;
-    for (const auto& e : g.adjacent[cur]) {
-      if (alive[e.first] && e.first != prev) next.push_back(e);
+    const Edge& E = edges[cur];
+    successors(cur, &succ);
+    std::vector<int> next;
+    for (int f : succ) {
+      if (alive[f]) next.push_back(f);
     }
-    if (next.empty()) {  // Cannot happen in a 2-core except on parallel edges; turn back.
-      for (const auto& e : g.adjacent[cur]) {
-        if (alive[e.first]) next.push_back(e);
-      }
-    }
-    int live_degree = 0;
-    for (const auto& e : g.adjacent[cur]) live_degree += alive[e.first] ? 1 : 0;
-    std::pair<int, int> choice = next.front();
+    int choice = next.front();
     if (next.size() > 1) {
       std::vector<double> w(next.size());
       double sum = 0.0;
       for (size_t k = 0; k < next.size(); ++k) {
-        const double turn = prev < 0 ? 0.0 : TurnAngle(g.vertex_m[prev], g.vertex_m[cur], g.vertex_m[next[k].first]);
-        w[k] = turn > 2.6 ? 1e-3 : std::exp(-options.straightness * turn / M_PI);
+        const double turn = TurnAngle(g.vertex_m[E.from], g.vertex_m[E.to], g.vertex_m[edges[next[k]].to]);
+        w[k] = std::exp(-options.straightness * turn / M_PI);
         sum += w[k];
       }
       double u = rng.Uniform() * sum;
@@ -127,16 +142,10 @@ StatusOr<std::vector<RoutePoint>> WalkUndirected(const World& world, const Route
         }
       }
     }
-    const int road = choice.second;
-    route.push_back(MakePoint(world, g.vertex_m[cur], prev_road >= 0 ? prev_road : road, live_degree >= 3));
-    if (!route.empty() && route.size() > 1) {
-      length += (route.back().position_m - route[route.size() - 2].position_m).norm();
-    }
-    prev = cur;
-    cur = choice.first;
-    prev_road = road;
+    route.push_back(MakePoint(world, g.vertex_m[E.to], E.road, degree(E.to) >= 3));
+    length += (g.vertex_m[E.to] - g.vertex_m[E.from]).norm();
+    cur = choice;
   }
-  route.push_back(MakePoint(world, g.vertex_m[cur], prev_road, false));
   return route;
 }
 

@@ -31,9 +31,10 @@ struct RouteOptions {
   double straightness = 1.5;
 };
 
-// Undirected worlds: a random walk on the 2-core of the road graph (dead ends, e.g. roads cut
-// at the extract's edge, are pruned, so the walk never needs a U-turn). Directed worlds: a walk
-// along successor lanelets. Fails when the world has no drivable cycle or road.
+// Undirected worlds: a random walk over directed road-graph edges, pruned to those from which
+// the walk can go on for ever with turns of at most 100 degrees (dead ends, e.g. roads cut at the
+// extract's edge, and lanes meeting in a V are left out, so the walk never needs a U-turn).
+// Directed worlds: a walk along successor lanelets. Fails when the world has no drivable cycle.
 StatusOr<std::vector<RoutePoint>> PlanRoute(const World& world, const RouteOptions& options);
 
 }  // namespace rl::sim

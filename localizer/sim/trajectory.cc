@@ -211,10 +211,12 @@ StatusOr<Trajectory> PlanTrajectory(const std::vector<RoutePoint>& route, double
       if (pts[i].s_m >= s0 && pts[i].s_m <= s0 + len) v_lim[i] = std::min(v_lim[i], v);
     }
   }
+  double last_stop_s = -1e9;
   for (double js : junction_s) {
     if (!rng.Bernoulli(options.stop_probability)) continue;
     const double stop_s = js - 8.0;  // Stop line before the junction.
-    if (stop_s < 20.0) continue;
+    if (stop_s < 20.0 || stop_s - last_stop_s < options.min_stop_spacing_m) continue;
+    last_stop_s = stop_s;
     const size_t i = std::min(n - 1, static_cast<size_t>(stop_s / LanePath::kPathStepM));
     v_lim[i] = 0.0;
     dwell[i] = rng.Uniform(options.stop_min_s, options.stop_max_s);

@@ -50,6 +50,7 @@ struct MotionOptions {
   double lateral_accel_mps2 = 2.5; // Curvature-limited speed: v <= sqrt(a_lat / |kappa|).
   double stop_probability = 0.3;   // Chance to stop before a junction (traffic light, give way).
   double stop_min_s = 3.0, stop_max_s = 15.0;
+  double min_stop_spacing_m = 80.0; // No two stops closer than this along the route.
   double slow_stretch_per_km = 1.0;  // Stop-and-go stretches (2-4 m/s) per km of route.
   // Side slip of the rear axle: vy = -slip_gain_s * a_lat (outward in a curve). RadarScenes
   // seq. 105 shows vy ~ +0.16 m/s at a_lat ~ -3 m/s^2, i.e. about 0.05 s.
