@@ -8,3 +8,7 @@ rl_add_test(sim_drivesim_test
   SOURCES drivesim_test.cc
   LIBS rl_sim rl_io rl_sim_test_helpers rl_test_helpers)
 add_dependencies(sim_drivesim_test drivesim)
+rl_add_test(sim_realism_test
+  SOURCES realism_test.cc
+  LIBS rl_sim rl_io rl_sim_test_helpers rl_test_helpers)
+add_dependencies(sim_realism_test drivesim)
