@@ -72,24 +72,30 @@ StatusOr<Landmark> ReadLandmarkRow(const Statement& s, int f) {
   return l;
 }
 
-StatusOr<const Projection*> TileFrameCache::For(const Tiling& tiling, TileId tile) {
-  auto it = frames_.find(tile);
-  if (it != frames_.end()) return it->second.get();
-  if (frames_.size() >= max_entries_) frames_.clear();
-  RL_ASSIGN_OR_RETURN(std::unique_ptr<Projection> p,
-                      Projection::LocalTransverseMercator(tiling.Center(tile)));
-  const Projection* raw = p.get();
-  frames_.emplace(tile, std::move(p));
-  return raw;
-}
-
 Status TileFrameCache::FillTileFrame(const Tiling& tiling, Landmark* landmark) {
-  RL_ASSIGN_OR_RETURN(const Projection* frame, For(tiling, landmark->master_tile));
+  RL_ASSIGN_OR_RETURN(const TileCoord coord, Tiling::Decode(landmark->master_tile));
+  const uint64_t key = (static_cast<uint64_t>(coord.level) << 32) | coord.x;
+  auto it = columns_.find(key);
+  if (it == columns_.end()) {
+    if (columns_.size() >= max_columns_) columns_.clear();
+    const LatLon centre = tiling.Center(landmark->master_tile);
+    Column column;
+    RL_ASSIGN_OR_RETURN(column.projection,
+                        Projection::LocalTransverseMercator(LatLon{0.0, centre.lon_deg}));
+    it = columns_.emplace(key, std::move(column)).first;
+  }
+  Column& column = it->second;
+  auto origin = column.origin_by_row.find(coord.y);
+  if (origin == column.origin_by_row.end()) {
+    RL_ASSIGN_OR_RETURN(const Eigen::Vector2d o,
+                        column.projection->Forward(tiling.Center(landmark->master_tile)));
+    origin = column.origin_by_row.emplace(coord.y, o).first;
+  }
   landmark->geometry_in_tile_m.clear();
   landmark->geometry_in_tile_m.reserve(landmark->geometry_wgs84.size());
   for (const LatLon& p : landmark->geometry_wgs84) {
-    RL_ASSIGN_OR_RETURN(const Eigen::Vector2d en, frame->Forward(p));
-    landmark->geometry_in_tile_m.push_back(en);
+    RL_ASSIGN_OR_RETURN(const Eigen::Vector2d en, column.projection->Forward(p));
+    landmark->geometry_in_tile_m.push_back(en - origin->second);
   }
   return Status::Ok();
 }

@@ -230,6 +230,34 @@ TEST(SqliteMapStore, WallAcrossBordersIsServedOnceAndReferencedByTheOtherTiles) 
   EXPECT_EQ(store->TilesInBox(b, 100).value().size(), 2u);
 }
 
+TEST(SqliteMapStore, TileFrameIsTheTransverseMercatorCentredOnTheTile) {
+  auto store = MakeTempStore();
+  const Tiling& tiling = store->tiling();
+  EditBatch batch;
+  std::vector<LatLon> points;
+  for (double lat : {0.3, 49.0, kHamburgLat, 70.5}) {
+    const GeoBox b = tiling.Bounds(tiling.TileFor(LatLon{lat, kHamburgLon}).value());
+    // Near the tile's corners, where the frame is farthest from its origin.
+    points.push_back(LatLon{b.min_lat_deg + 1e-7, b.min_lon_deg + 1e-7});
+    points.push_back(LatLon{b.max_lat_deg - 1e-7, b.max_lon_deg - 1e-7});
+  }
+  for (size_t i = 0; i < points.size(); ++i) {
+    batch.upserts.push_back(MakePoint("f" + std::to_string(i), LandmarkClass::kPole,
+                                      points[i].lat_deg, points[i].lon_deg));
+  }
+  const EditResult r = store->Apply(batch).value();
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Landmark l = store->GetLandmark(r.upsert_ids[i]).value();
+    const auto frame = Projection::LocalTransverseMercator(tiling.Center(l.master_tile)).value();
+    const Eigen::Vector2d expected = frame->Forward(points[i]).value();
+    ASSERT_EQ(l.geometry_in_tile_m.size(), 1u);
+    // The column projection (lat_0 = 0) shifted to the tile centre agrees with PROJ's frame
+    // of the tile to a few micrometres (series truncation of the tmerc algorithm).
+    EXPECT_NEAR((l.geometry_in_tile_m[0] - expected).norm(), 0.0, 1e-5) << "point " << i;
+    EXPECT_GT(expected.norm(), 50.0);
+  }
+}
+
 TEST(SqliteMapStore, TileIdErrorsDistinguishMalformedFromEmpty) {
   auto store = MakeTempStore();
   EXPECT_EQ(store->GetTile(TileId(12)).status().code(), Status::Code::kInvalidArgument);
