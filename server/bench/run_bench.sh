@@ -4,10 +4,17 @@
 #
 #   server/bench/run_bench.sh [--build DIR] [--db MAP.sqlite | --geojson FILE]
 #                             [--duration 10s] [--connections 8] [--wrk-threads 2]
-#                             [--server-threads 16]
+#                             [--server-threads 16] [--nginx-workers N] [--rounds 3]
 #
 # Without --db, imports --geojson (default: the Hamburg 2 km2 OSM extract) with `mapctl import`
-# into a temporary map. Prints a Markdown table (requests/s, p50, p99, errors) per server.
+# into a temporary map. The two servers are measured alternately for --rounds rounds (so a
+# change in the machine's load hits both) and the table gives each round and the median
+# (requests/s, p50, p99, errors).
+# nginx gets as many worker processes as there are connections (--nginx-workers), so that both
+# servers have the same number of busy threads: on a machine that others load too, the kernel
+# shares CPU time per runnable thread, and 2 nginx workers against 8 busy mapserver threads
+# would measure the scheduler, not the servers. On an idle machine the worker count hardly
+# matters for nginx.
 # Everything lives in a temporary folder that is removed at the end; both servers are stopped.
 set -euo pipefail
 
@@ -19,6 +26,8 @@ DURATION="10s"
 CONNECTIONS=8
 WRK_THREADS=2
 SERVER_THREADS=16
+ROUNDS=3
+NGINX_WORKERS=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) BUILD="$2"; shift 2 ;;
@@ -28,7 +37,9 @@ while [ $# -gt 0 ]; do
     --connections) CONNECTIONS="$2"; shift 2 ;;
     --wrk-threads) WRK_THREADS="$2"; shift 2 ;;
     --server-threads) SERVER_THREADS="$2"; shift 2 ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    --rounds) ROUNDS="$2"; shift 2 ;;
+    --nginx-workers) NGINX_WORKERS="$2"; shift 2 ;;
+    -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
     *) echo "run_bench.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -95,7 +106,7 @@ echo "# $NUM_TILES tiles, $((TOTAL_BYTES / NUM_TILES)) bytes per tile on average
 # 4. nginx with its own config, pid and temp paths, on loopback.
 NG_PORT="$(free_port)"
 mkdir -p "$WORK/nginx"
-WORKERS="$(nproc)"
+WORKERS="${NGINX_WORKERS:-$CONNECTIONS}"
 sed -e "s#@WORK@#$WORK#g" -e "s#@ROOT@#$WORK/static#g" -e "s#@PORT@#$NG_PORT#g" \
     -e "s#@WORKERS@#$WORKERS#g" "$ROOT/server/bench/nginx-bench.conf.in" > "$WORK/nginx/nginx.conf"
 nginx -p "$WORK/nginx" -c "$WORK/nginx/nginx.conf" 2> "$WORK/nginx/start.log" \
@@ -107,38 +118,63 @@ FIRST="$(head -1 "$WORK/tile_ids.txt")"
 cmp <(curl -sf "$MS/api/v1/tiles/$FIRST") <(curl -sf "$NG/api/v1/tiles/$FIRST") \
   || { echo "run_bench.sh: nginx and mapserver disagree on tile $FIRST" >&2; exit 1; }
 
-# 5. wrk against each, same script, same settings. A short warm-up first.
+# 5. wrk against each, same script, same settings, alternating; a short warm-up first.
 export TILE_IDS="$WORK/tile_ids.txt"
-run_wrk() {  # name url
+run_wrk() {  # name url round
   wrk -t "$WRK_THREADS" -c "$CONNECTIONS" -d 2s -s "$ROOT/server/bench/tiles.lua" "$2" > /dev/null
   wrk -t "$WRK_THREADS" -c "$CONNECTIONS" -d "$DURATION" --latency -s "$ROOT/server/bench/tiles.lua" \
-    "$2" > "$WORK/wrk_$1.txt"
+    "$2" > "$WORK/wrk_$1_$3.txt"
 }
-run_wrk nginx "$NG"
-run_wrk mapserver "$MS"
+LOAD_BEFORE="$(cut -d' ' -f1 /proc/loadavg)"
+for round in $(seq 1 "$ROUNDS"); do
+  run_wrk nginx "$NG" "$round"
+  run_wrk mapserver "$MS" "$round"
+done
+LOAD_AFTER="$(cut -d' ' -f1 /proc/loadavg)"
 
 # wrk prints latencies as 123.45us / 1.23ms / 1.23s; report milliseconds.
 to_ms() {
   awk -v v="$1" 'BEGIN { n = v + 0; if (v ~ /us$/) n /= 1000; else if (v ~ /ms$/) n = n;
                          else if (v ~ /s$/) n *= 1000; printf "%.3f", n }'
 }
-row() {  # name
-  local f="$WORK/wrk_$1.txt"
+# One line "rps p50_ms p99_ms errors" per round file.
+measure() {  # file
   local rps p50 p99 errs
-  rps="$(awk '/^Requests\/sec:/ { print $2 }' "$f")"
-  p50="$(to_ms "$(awk '$1 == "50%" { print $2 }' "$f")")"
-  p99="$(to_ms "$(awk '$1 == "99%" { print $2 }' "$f")")"
-  errs="$(sed -n 's/^non2xx_or_errors=//p' "$f")"
-  printf '| %s | %s | %s | %s | %s |\n' "$1" "$rps" "$p50" "$p99" "${errs:-?}"
-  eval "RPS_$1=$rps; P99_$1=$p99"
+  rps="$(awk '/^Requests\/sec:/ { print $2 }' "$1")"
+  p50="$(to_ms "$(awk '$1 == "50%" { print $2 }' "$1")")"
+  p99="$(to_ms "$(awk '$1 == "99%" { print $2 }' "$1")")"
+  errs="$(sed -n 's/^non2xx_or_errors=//p' "$1")"
+  echo "$rps $p50 $p99 ${errs:-?}"
 }
+median() { sort -g | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
+
 echo
-echo "Tile GET on loopback: $NUM_TILES tiles (mean $((TOTAL_BYTES / NUM_TILES)) B), wrk -t$WRK_THREADS -c$CONNECTIONS -d$DURATION, mapserver --threads $SERVER_THREADS, nginx $WORKERS workers; $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p')"
+echo "Tile GET on loopback: $NUM_TILES tiles (mean $((TOTAL_BYTES / NUM_TILES)) B), wrk -t$WRK_THREADS -c$CONNECTIONS -d$DURATION x $ROUNDS rounds, mapserver --threads $SERVER_THREADS, nginx $WORKERS workers; $(nproc) cores, $(lscpu | sed -n 's/^Model name: *//p'); load average $LOAD_BEFORE before, $LOAD_AFTER after"
 echo
-echo "| server | requests/s | p50 ms | p99 ms | errors |"
-echo "|---|---|---|---|---|"
-row nginx
-row mapserver
+echo "| server | round | requests/s | p50 ms | p99 ms | errors |"
+echo "|---|---|---|---|---|---|"
+for name in nginx mapserver; do
+  : > "$WORK/$name.rows"
+  for round in $(seq 1 "$ROUNDS"); do
+    read -r rps p50 p99 errs <<< "$(measure "$WORK/wrk_${name}_$round.txt")"
+    echo "$rps $p50 $p99 $errs" >> "$WORK/$name.rows"
+    printf '| %s | %s | %s | %s | %s | %s |\n' "$name" "$round" "$rps" "$p50" "$p99" "$errs"
+  done
+done
+for name in nginx mapserver; do
+  rps="$(cut -d' ' -f1 "$WORK/$name.rows" | median)"
+  p50="$(cut -d' ' -f2 "$WORK/$name.rows" | median)"
+  p99="$(cut -d' ' -f3 "$WORK/$name.rows" | median)"
+  printf '| **%s** | median | **%s** | **%s** | **%s** | |\n' "$name" "$rps" "$p50" "$p99"
+  eval "RPS_$name=$rps; P99_$name=$p99"
+done
+# mapserver's own view: time from routing to response (no socket, no scheduling of wrk).
+SERVER_P99="$(curl -sf "$MS/metrics" \
+  | grep -F 'mapserver_http_request_duration_seconds_bucket{route="/api/v1/tiles/{id}",status="200"' \
+  | sed 's/.*le="\([^"]*\)"} \(.*\)/\1 \2/' \
+  | awk '{ le[NR] = $1; n[NR] = $2 } END { for (i = 1; i <= NR; ++i) if (n[i] >= 0.99 * n[NR]) { print le[i]; exit } }')"
+echo
+echo "mapserver in-process p99 (routing to response, from /metrics): <= ${SERVER_P99} s"
 RATIO="$(awk -v a="$RPS_mapserver" -v b="$RPS_nginx" 'BEGIN { printf "%.2f", a / b }')"
 echo
-echo "mapserver/nginx throughput: $RATIO (target >= 0.5); mapserver p99 $P99_mapserver ms (target < 5)"
+echo "mapserver/nginx throughput (medians): $RATIO (target >= 0.5); mapserver p99 $P99_mapserver ms (target < 5)"

@@ -180,7 +180,7 @@ TEST_F(HttpServerTest, TooLongUrisAreRejected) {
   const std::string path = "/api/v1/tiles?bbox=" + std::string(10000, '1');
   const httplib::Result res = client_->Get(path.c_str());
   ASSERT_TRUE(res);
-  EXPECT_EQ(res->status / 100, 4);
+  EXPECT_EQ(res->status, 414);
 }
 
 TEST_F(HttpServerTest, ConcurrentClientsGetIdenticalTiles) {
