@@ -93,6 +93,37 @@ TEST_F(MapserverProcessTest, ServesTilesAndWritesOneAccessLineEach) {
   EXPECT_NE(log.find("route=/api/v1/tiles/{id} remote=127.0.0.1"), std::string::npos) << log;
 }
 
+// The server only reads; a writer in another process (here: this test, as `mapctl import`
+// would) commits a new revision, and the very next request sees it.
+TEST_F(MapserverProcessTest, SeesRevisionsWrittenByAnotherProcess) {
+  auto process = MapserverProcess::Start({"--db", map_.path});
+  ASSERT_TRUE(process.ok()) << process.status().ToString();
+  httplib::Client client("127.0.0.1", (*process)->port());
+  const TileId id = tiles_.front().id;
+  const std::string path = "/api/v1/tiles/" + std::to_string(id.value());
+  const httplib::Result before = client.Get(path.c_str());
+  ASSERT_TRUE(before);
+  ASSERT_EQ(before->status, 200);
+  proto::v1::Tile old_tile;
+  ASSERT_TRUE(old_tile.ParseFromString(before->body));
+  const std::string old_etag = before->get_header_value("ETag");
+  ASSERT_EQ(client.Get(path.c_str(), {{"If-None-Match", old_etag}})->status, 304);
+
+  mapdb::EditBatch batch;
+  batch.upserts.push_back(testing::MakePointLandmark("test:written-elsewhere", LandmarkClass::kTree,
+                                                     map_.store->tiling().Center(id)));
+  ASSERT_TRUE(map_.store->Apply(batch).ok());
+
+  const httplib::Result after = client.Get(path.c_str(), {{"If-None-Match", old_etag}});
+  ASSERT_TRUE(after);
+  ASSERT_EQ(after->status, 200);
+  EXPECT_NE(after->get_header_value("ETag"), old_etag);
+  proto::v1::Tile new_tile;
+  ASSERT_TRUE(new_tile.ParseFromString(after->body));
+  EXPECT_EQ(new_tile.landmarks_size(), old_tile.landmarks_size() + 1);
+  EXPECT_GT(new_tile.revision(), old_tile.revision());
+}
+
 // Clients keep requesting while SIGTERM arrives: every answer that arrives is whole, the
 // process exits 0 promptly, logs the shutdown, and the port is closed afterwards.
 void ExpectCleanShutdown(int signal_number, const std::vector<std::string>& args,
