@@ -17,6 +17,11 @@ add_library(rl_mapdb
   import_osm_geojson.cc
   import_osm_xml.cc
   export_geojson.cc
+  observation_store.cc
+  merge_math.cc
+  merge.cc
+  review_rows.cc
+  review_store.cc
 )
 target_include_directories(rl_mapdb PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rl_mapdb

@@ -132,6 +132,71 @@ CREATE TABLE decisions (
 CREATE INDEX decisions_by_proposal ON decisions(proposal_id);
 )sql";
 
+// Version 3: fleet-merge working tables. Every ObservationBatch row (observation_batches) is
+// split into one row per associated observation, candidate and negative evidence record, keyed
+// by the batch's rowid (batch_seq, increasing in arrival order). change_id: the change proposal
+// that used the row (NULL while unused; -1: absorbed by an existing landmark).
+constexpr const char* kSchema3 = R"sql(
+CREATE TABLE fleet_observations (
+  id INTEGER PRIMARY KEY,
+  batch_seq INTEGER NOT NULL,       -- observation_batches.rowid
+  landmark_id INTEGER NOT NULL,
+  lat_deg REAL NOT NULL,            -- Point, or the centroid of an observed polyline part.
+  lon_deg REAL NOT NULL,
+  cov_ee_m2 REAL NOT NULL,
+  cov_en_m2 REAL NOT NULL,
+  cov_nn_m2 REAL NOT NULL,
+  num_detections INTEGER NOT NULL,
+  first_seen_unix_s REAL NOT NULL,
+  last_seen_unix_s REAL NOT NULL,
+  change_id INTEGER
+);
+CREATE INDEX fleet_observations_by_landmark ON fleet_observations(landmark_id);
+CREATE INDEX fleet_observations_by_batch ON fleet_observations(batch_seq);
+
+CREATE TABLE fleet_candidates (
+  id INTEGER PRIMARY KEY,
+  batch_seq INTEGER NOT NULL,
+  candidate_id TEXT NOT NULL,
+  class INTEGER NOT NULL,           -- rl::LandmarkClass
+  lat_deg REAL NOT NULL,
+  lon_deg REAL NOT NULL,
+  cov_ee_m2 REAL NOT NULL,
+  cov_en_m2 REAL NOT NULL,
+  cov_nn_m2 REAL NOT NULL,
+  num_detections INTEGER NOT NULL,
+  first_seen_unix_s REAL NOT NULL,
+  change_id INTEGER
+);
+CREATE INDEX fleet_candidates_open ON fleet_candidates(class) WHERE change_id IS NULL;
+
+CREATE TABLE fleet_negative (
+  id INTEGER PRIMARY KEY,
+  batch_seq INTEGER NOT NULL,
+  landmark_id INTEGER NOT NULL,
+  num_passes INTEGER NOT NULL,
+  expected_detections REAL NOT NULL,
+  last_checked_unix_s REAL NOT NULL,
+  change_id INTEGER
+);
+CREATE INDEX fleet_negative_by_landmark ON fleet_negative(landmark_id);
+CREATE INDEX fleet_negative_by_batch ON fleet_negative(batch_seq);
+
+-- Who uploaded a batch (the token's name), next to the vehicle id the batch claims.
+CREATE TABLE fleet_batch_origin (
+  batch_id TEXT PRIMARY KEY,
+  submitted_by TEXT NOT NULL
+) WITHOUT ROWID;
+
+-- Merge bookkeeping: last_batch_seq (batches merged so far).
+CREATE TABLE fleet_merge_state (key TEXT PRIMARY KEY, value INTEGER NOT NULL) WITHOUT ROWID;
+
+-- A decision may change the map (approve, revert): the revision it produced.
+ALTER TABLE decisions ADD COLUMN revision INTEGER;
+CREATE INDEX decisions_by_time ON decisions(decided_unix_s);
+CREATE INDEX change_proposals_by_landmark ON change_proposals(landmark_id);
+)sql";
+
 double NowUnixSeconds() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
       .count();
@@ -143,6 +208,7 @@ const std::vector<Migration>& Migrations() {
   static const std::vector<Migration> kMigrations = {
       {1, "landmarks, tiles, revisions, change history, R*Tree", kSchema1},
       {2, "fleet observations, change proposals, decisions", kSchema2},
+      {3, "fleet merge: observations, candidates, negative evidence", kSchema3},
   };
   return kMigrations;
 }

@@ -1,6 +1,6 @@
 # proto: the versioned wire API (rl.proto.v1). Generated headers are included as
 # "proto/landmark.pb.h" (the build folder is on the include path).
-set(RL_PROTO_FILES landmark tile map observation review)
+set(RL_PROTO_FILES landmark tile map observation review fleet)
 
 set(RL_PROTO_SRCS)
 set(RL_PROTO_HDRS)

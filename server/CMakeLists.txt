@@ -17,6 +17,11 @@ add_library(rl_server
   handlers/map_info.cc
   handlers/healthz.cc
   handlers/metrics.cc
+  auth.cc
+  handlers/observations.cc
+  handlers/review.cc
+  handlers/static_files.cc
+  handlers/review_service.cc
 )
 target_include_directories(rl_server PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rl_server PUBLIC rl_common rl_mapdb rl_proto protobuf::libprotobuf

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -19,6 +20,7 @@
 #include "server/http_server.h"
 #include "server/log.h"
 #include "server/map_service.h"
+#include "server/handlers/review_service.h"
 
 namespace rl::server {
 namespace {
@@ -58,6 +60,13 @@ int Run(int argc, const char* const* argv) {
   int64_t max_landmarks = static_cast<int64_t>(service_options.max_landmarks_per_query);
   int64_t tile_max_age_s = service_options.tile_max_age_s;
   int64_t cache_mib = service_options.tile_cache_bytes >> 20;
+  // Fleet endpoints (server/README.md, "Fleet API"); off without --tokens.
+  std::string tokens_path;
+  FleetApiOptions fleet_options;
+  std::string web_root;
+  double merge_interval_s = 10.0;
+  mapdb::MergeOptions merge_options;
+  int64_t max_batch_kib = fleet_options.ingest.max_body_bytes >> 10;
 
   FlagParser flags("mapserver",
                    "Serves a map database over HTTP: tiles, tile changes, landmarks, map info "
@@ -73,6 +82,17 @@ int Run(int argc, const char* const* argv) {
   flags.AddInt("max-landmarks", &max_landmarks, "most landmarks in one landmark answer");
   flags.AddInt("tile-max-age-s", &tile_max_age_s, "Cache-Control max-age of tiles, s");
   flags.AddInt("tile-cache-mib", &cache_mib, "memory for encoded tiles, MiB (0: no cache)");
+  flags.AddString("tokens", &tokens_path,
+                  "bearer tokens, one '<token> <role> <name>' per line (role vehicle|operator): "
+                  "enables observation upload, review, revert and audit; opens the map writable");
+  flags.AddString("web-root", &web_root, "folder of the operator web page served at / (web/build.sh)");
+  flags.AddDouble("merge-interval-s", &merge_interval_s,
+                  "seconds between fleet merge passes (0: never; then use mapctl merge)");
+  flags.AddDouble("auto-apply-max-m", &merge_options.auto_apply_max_offset_m,
+                  "refinements moving a landmark less than this are applied without review, m");
+  flags.AddInt("max-batch-kib", &max_batch_kib, "largest observation upload, KiB (413 beyond)");
+  flags.AddDouble("uploads-per-s", &fleet_options.uploads_per_s,
+                  "observation uploads per token and second (429 beyond; bursts of twice that)");
   bool help = false;
   if (Status s = flags.Parse(argc, argv, &help); !s.ok()) {
     std::fprintf(stderr, "mapserver: %s\n\n%s", s.message().c_str(), flags.Usage().c_str());
@@ -101,6 +121,26 @@ int Run(int argc, const char* const* argv) {
       static_cast<size_t>(std::max<int64_t>(0, max_landmarks));
   service_options.tile_max_age_s = static_cast<int>(tile_max_age_s);
   service_options.tile_cache_bytes = cache_mib << 20;
+  fleet_options.ingest.max_body_bytes = max_batch_kib << 10;
+  fleet_options.upload_burst = 2.0 * fleet_options.uploads_per_s;
+  fleet_options.web_root = web_root;
+  std::optional<TokenStore> tokens;
+  if (!tokens_path.empty()) {
+    StatusOr<TokenStore> loaded = TokenStore::Load(tokens_path);
+    if (!loaded.ok()) {
+      std::fprintf(stderr, "mapserver: --tokens: %s\n", loaded.status().message().c_str());
+      return 2;
+    }
+    tokens = std::move(*loaded);
+    // Uploads are bigger than any GET; the observation handler enforces its own limit.
+    http_options.max_body_bytes =
+        std::max<int64_t>(http_options.max_body_bytes, fleet_options.ingest.max_body_bytes + 4096);
+  }
+  if (!(merge_interval_s >= 0.0) || !(fleet_options.uploads_per_s > 0.0) || max_batch_kib < 1) {
+    std::fprintf(stderr, "mapserver: --merge-interval-s must be >= 0, --uploads-per-s > 0, "
+                         "--max-batch-kib >= 1\n");
+    return 2;
+  }
   for (const Status& s : {http_options.Validate(), service_options.Validate()}) {
     if (!s.ok()) {
       std::fprintf(stderr, "mapserver: %s\n", s.message().c_str());
@@ -118,7 +158,7 @@ int Run(int argc, const char* const* argv) {
   signal(SIGPIPE, SIG_IGN);
 
   mapdb::MapStoreOptions store_options;
-  store_options.read_only = true;
+  store_options.read_only = !tokens.has_value();
   store_options.create_if_missing = false;
   store_options.max_read_connections = http_options.num_threads;
   StatusOr<std::unique_ptr<mapdb::MapStore>> store = mapdb::OpenMapStore(db, store_options);
@@ -126,9 +166,31 @@ int Run(int argc, const char* const* argv) {
     logger.Log(LogLevel::kError, "cannot open map '" + db + "': " + store.status().message());
     return 1;
   }
+  std::unique_ptr<mapdb::ObservationStore> fleet_store;
+  if (tokens) {
+    StatusOr<std::unique_ptr<mapdb::ObservationStore>> opened = mapdb::ObservationStore::Open(db);
+    if (!opened.ok()) {
+      logger.Log(LogLevel::kError, "cannot open fleet tables of '" + db + "': " +
+                                       opened.status().message());
+      return 1;
+    }
+    fleet_store = std::move(*opened);
+  }
   int exit_code = 0;
   {
     MapService service(**store, service_options, &logger);
+    std::unique_ptr<FleetApi> fleet;
+    std::unique_ptr<MergeScheduler> merger;
+    if (tokens) {
+      fleet = std::make_unique<FleetApi>(**store, *fleet_store, std::move(*tokens), fleet_options);
+      fleet->Register(&service);
+      if (merge_interval_s > 0) {
+        merger = std::make_unique<MergeScheduler>(**store, *fleet_store, fleet->review(),
+                                                  merge_options, merge_interval_s, &logger);
+      }
+    } else if (!web_root.empty()) {
+      logger.Log(LogLevel::kWarning, "--web-root needs --tokens (the page reviews changes)");
+    }
     HttpServer http(
         http_options, [&service](Request& r) { return service.Handle(r); },
         [&service](const Request& r, int status) {
@@ -166,6 +228,7 @@ int Run(int argc, const char* const* argv) {
     }
     served = true;
     waiter.join();
+    if (merger) merger->Stop();
   }
   store->reset();  // Closes the database after the last request finished.
   logger.Log(LogLevel::kInfo, "mapserver stopped");

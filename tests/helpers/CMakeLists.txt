@@ -49,3 +49,8 @@ if(TARGET rl_sim)
   target_include_directories(rl_sim_test_helpers PUBLIC ${CMAKE_SOURCE_DIR})
   target_link_libraries(rl_sim_test_helpers PUBLIC rl_sim rl_test_helpers rl_common)
 endif()
+
+# Fleet tests: maps with known landmarks, observation batches, the fleet endpoints on loopback.
+add_library(rl_fleet_test_helpers fleet_harness.cc)
+target_link_libraries(rl_fleet_test_helpers PUBLIC
+  rl_test_helpers rl_server rl_server_http rl_mapdb PkgConfig::HTTPLIB)

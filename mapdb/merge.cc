@@ -1,0 +1,583 @@
+#include "mapdb/merge.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include <Eigen/Dense>
+
+#include "mapdb/landmark_proto.h"
+#include "mapdb/review_rows.h"
+#include "mapdb/sqlite_db.h"
+
+namespace rl::mapdb {
+namespace {
+
+using sqlite::Connection;
+using sqlite::Statement;
+using sqlite::Transaction;
+
+constexpr int64_t kAbsorbed = -1;      // Candidate matched an existing landmark.
+constexpr int64_t kNotSupported = -2;  // Candidate of a linear class (not proposed, see README).
+
+struct ObsRow {
+  int64_t id = 0;
+  int64_t batch_seq = 0;
+  LatLon position;
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Identity();
+  int64_t detections = 0;
+  double first_seen = 0, last_seen = 0;
+  std::string drive_id, vehicle_id;
+  int landmark_class = 0;  // Candidates only.
+};
+
+Eigen::Matrix2d Cov(const Statement* s, int col) {
+  Eigen::Matrix2d c;
+  c << s->Double(col), s->Double(col + 1), s->Double(col + 1), s->Double(col + 2);
+  return c;
+}
+
+Eigen::Matrix2d Floor(const Eigen::Matrix2d& cov, double min_sigma_m) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
+  Eigen::Vector2d ev = es.eigenvalues().cwiseMax(min_sigma_m * min_sigma_m);
+  return es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
+}
+
+StatusOr<std::vector<int64_t>> Ints(Connection* c, const std::string& sql, int64_t a) {
+  RL_ASSIGN_OR_RETURN(Statement * s, c->Prepare(sql));
+  s->Bind(1, a);
+  std::vector<int64_t> out;
+  while (true) {
+    RL_ASSIGN_OR_RETURN(const bool r, s->Step());
+    if (!r) break;
+    out.push_back(s->Int(0));
+  }
+  return out;
+}
+
+Status SetChangeId(Connection* c, const char* table, const std::vector<int64_t>& row_ids,
+                   int64_t change_id) {
+  RL_ASSIGN_OR_RETURN(Statement * s, c->Prepare(std::string("UPDATE ") + table +
+                                                " SET change_id = ?2 WHERE id = ?1"));
+  for (int64_t id : row_ids) {
+    s->Reset().Bind(1, id).Bind(2, change_id);
+    RL_RETURN_IF_ERROR(s->Run());
+  }
+  return Status::Ok();
+}
+
+void FillEvidence(const std::vector<const ObsRow*>& rows, double offset_m,
+                  proto::v1::ChangeEvidence* e) {
+  std::set<std::string> drives, vehicles;
+  double first = 0, last = 0;
+  for (const ObsRow* r : rows) {
+    drives.insert(r->drive_id);
+    vehicles.insert(r->vehicle_id);
+    first = first == 0 ? r->first_seen : std::min(first, r->first_seen);
+    last = std::max(last, r->last_seen);
+  }
+  e->set_observation_count(static_cast<int64_t>(rows.size()));
+  e->set_drive_count(static_cast<int>(drives.size()));
+  e->set_vehicle_count(static_cast<int>(vehicles.size()));
+  e->set_offset_m(offset_m);
+  e->set_first_seen_unix_s(first);
+  e->set_last_seen_unix_s(last);
+}
+
+int DistinctDrives(const std::vector<const ObsRow*>& rows) {
+  std::set<std::string> d;
+  for (const ObsRow* r : rows) d.insert(r->drive_id);
+  return static_cast<int>(d.size());
+}
+
+double PointSegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
+                            const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
+
+class Merger {
+ public:
+  Merger(MapStore& map, Connection* c, const MergeOptions& o, double now, MergeReport* report)
+      : map_(map), c_(c), o_(o), now_(now), report_(report) {}
+
+  Status Run(std::vector<int64_t>* auto_apply) {
+    RL_ASSIGN_OR_RETURN(Statement * s, c_->Prepare(
+        "SELECT coalesce((SELECT value FROM fleet_merge_state WHERE key = 'last_batch_seq'), 0), "
+        "coalesce((SELECT max(rowid) FROM observation_batches), 0)"));
+    RL_ASSIGN_OR_RETURN(const bool row, s->Step());
+    RL_CHECK(row);
+    const int64_t cursor = s->Int(0), last = s->Int(1);
+    s->Reset();
+    if (last <= cursor) return Status::Ok();
+    report_->batches_merged = last - cursor;
+    RL_ASSIGN_OR_RETURN(
+        const std::vector<int64_t> touched,
+        Ints(c_,
+             "SELECT landmark_id FROM fleet_observations WHERE batch_seq > ?1 UNION "
+             "SELECT landmark_id FROM fleet_negative WHERE batch_seq > ?1 ORDER BY 1",
+             cursor));
+    for (int64_t id : touched) RL_RETURN_IF_ERROR(MergeLandmark(id, auto_apply));
+    RL_RETURN_IF_ERROR(MergeCandidates());
+    RL_ASSIGN_OR_RETURN(Statement * w, c_->Prepare(
+        "INSERT INTO fleet_merge_state (key, value) VALUES ('last_batch_seq', ?1) "
+        "ON CONFLICT(key) DO UPDATE SET value = excluded.value"));
+    w->Bind(1, last);
+    return w->Run();
+  }
+
+ private:
+  StatusOr<std::vector<ObsRow>> LoadObservations(int64_t landmark_id, int64_t pending_id) {
+    RL_ASSIGN_OR_RETURN(Statement * s, c_->Prepare(
+        "SELECT o.id, o.batch_seq, o.lat_deg, o.lon_deg, o.cov_ee_m2, o.cov_en_m2, o.cov_nn_m2, "
+        "o.num_detections, o.first_seen_unix_s, o.last_seen_unix_s, b.drive_id, b.vehicle_id "
+        "FROM fleet_observations o JOIN observation_batches b ON b.rowid = o.batch_seq "
+        "WHERE o.landmark_id = ?1 AND (o.change_id IS NULL OR o.change_id = ?2) ORDER BY o.id"));
+    s->Bind(1, landmark_id).Bind(2, pending_id);
+    std::vector<ObsRow> rows;
+    while (true) {
+      RL_ASSIGN_OR_RETURN(const bool r, s->Step());
+      if (!r) break;
+      ObsRow o;
+      o.id = s->Int(0);
+      o.batch_seq = s->Int(1);
+      o.position = LatLon{s->Double(2), s->Double(3)};
+      o.cov = Cov(s, 4);
+      o.detections = s->Int(7);
+      o.first_seen = s->Double(8);
+      o.last_seen = s->Double(9);
+      o.drive_id = std::string(s->Text(10));
+      o.vehicle_id = std::string(s->Text(11));
+      rows.push_back(std::move(o));
+    }
+    return rows;
+  }
+
+  // Pending change of a landmark of the given kinds, 0 for none.
+  StatusOr<std::pair<int64_t, int>> PendingFor(int64_t landmark_id, bool retire) {
+    RL_ASSIGN_OR_RETURN(Statement * s, c_->Prepare(
+        "SELECT id, kind FROM change_proposals WHERE landmark_id = ?1 AND status = 1 "
+        "AND (kind = 3) = (?2 = 1) ORDER BY id LIMIT 1"));
+    s->Bind(1, landmark_id).Bind(2, int64_t{retire ? 1 : 0});
+    RL_ASSIGN_OR_RETURN(const bool r, s->Step());
+    std::pair<int64_t, int> out{0, 0};
+    if (r) out = {s->Int(0), static_cast<int>(s->Int(1))};
+    s->Reset();
+    return out;
+  }
+
+  // Creates or rewrites change `existing_id` (0: new) and links its batches.
+  StatusOr<int64_t> Save(int64_t existing_id, proto::v1::Change change,
+                         const std::vector<int64_t>& batch_seqs) {
+    if (existing_id != 0) {
+      RL_ASSIGN_OR_RETURN(const proto::v1::Change old, review_rows::Load(c_, existing_id));
+      change.set_id(existing_id);
+      change.set_created_unix_s(old.created_unix_s());
+      RL_RETURN_IF_ERROR(review_rows::Update(c_, change, batch_seqs));
+      ++report_->proposals_updated;
+      return existing_id;
+    }
+    change.set_created_unix_s(now_);
+    RL_ASSIGN_OR_RETURN(const int64_t id, review_rows::Insert(c_, change, batch_seqs));
+    if (change.status() == proto::v1::CHANGE_STATUS_PENDING) ++report_->proposals_created;
+    return id;
+  }
+
+  Status MergeLandmark(int64_t landmark_id, std::vector<int64_t>* auto_apply) {
+    const StatusOr<Landmark> found = map_.GetLandmark(LandmarkId(landmark_id));
+    if (!found.ok() || found->state != LandmarkState::kActive) return Status::Ok();
+    const Landmark& lm = *found;
+    ++report_->landmarks_examined;
+    RL_ASSIGN_OR_RETURN(const auto pending_geom, PendingFor(landmark_id, false));
+    RL_ASSIGN_OR_RETURN(std::vector<ObsRow> rows, LoadObservations(landmark_id, pending_geom.first));
+    double last_positive = lm.evidence.last_seen.seconds;
+    {
+      RL_ASSIGN_OR_RETURN(Statement * s, c_->Prepare(
+          "SELECT coalesce(max(last_seen_unix_s), 0) FROM fleet_observations WHERE landmark_id = ?1"));
+      s->Bind(1, landmark_id);
+      RL_ASSIGN_OR_RETURN(const bool r, s->Step());
+      if (r) last_positive = std::max(last_positive, s->Double(0));
+      s->Reset();
+    }
+    if (!rows.empty() && !IsLinearClass(lm.landmark_class)) {
+      RL_RETURN_IF_ERROR(FuseLandmark(lm, rows, pending_geom.first, auto_apply));
+    }
+    return Persistence(lm, last_positive);
+  }
+
+  Status FuseLandmark(const Landmark& lm, const std::vector<ObsRow>& rows, int64_t pending_id,
+                      std::vector<int64_t>* auto_apply) {
+    const LocalEnFrame frame(lm.geometry_wgs84[0]);
+    std::vector<PointObservation> obs;
+    for (const ObsRow& r : rows) obs.push_back({frame.ToEn(r.position), r.cov});
+    const FusionResult fleet_only = FusePoints(obs, std::nullopt, o_.fusion);
+    std::vector<const ObsRow*> inliers;
+    for (size_t i = 0; i < rows.size(); ++i) {
+      if (fleet_only.weights[i] > 0) inliers.push_back(&rows[i]);
+    }
+    if (inliers.empty()) return Status::Ok();
+    const double d2 = MahalanobisSquared(fleet_only.mean_en_m, fleet_only.cov_en_m2,
+                                         Eigen::Vector2d::Zero(), lm.covariance_en_m2);
+    const double fleet_offset_m = fleet_only.mean_en_m.norm();
+    proto::v1::Change change;
+    Eigen::Vector2d proposed;
+    Eigen::Matrix2d proposed_cov;
+    if (fleet_offset_m >= o_.move_min_offset_m && d2 > o_.move_gate_chi2 &&
+        DistinctDrives(inliers) >= o_.min_move_drives) {
+      // The map's position is wrong: the fleet's estimate replaces it (the prior is discarded).
+      change.set_kind(proto::v1::CHANGE_KIND_MOVE);
+      proposed = fleet_only.mean_en_m;
+      proposed_cov = fleet_only.cov_en_m2;
+    } else if (static_cast<int>(inliers.size()) >= o_.min_refine_observations) {
+      const FusionResult fused =
+          FusePoints(obs, PointObservation{Eigen::Vector2d::Zero(), lm.covariance_en_m2}, o_.fusion);
+      change.set_kind(proto::v1::CHANGE_KIND_REFINE);
+      proposed = fused.mean_en_m;
+      proposed_cov = fused.cov_en_m2;
+    } else {
+      return Status::Ok();  // Wait for more evidence.
+    }
+    Landmark after = lm;
+    after.geometry_wgs84 = {frame.ToLatLon(proposed)};
+    after.covariance_en_m2 = Floor(proposed_cov, o_.min_sigma_m);
+    std::set<std::string> drives(after.provenance.drive_ids.begin(), after.provenance.drive_ids.end());
+    for (const ObsRow* r : inliers) {
+      after.evidence.observation_count += r->detections;
+      if (after.evidence.first_seen.seconds == 0 || r->first_seen < after.evidence.first_seen.seconds) {
+        after.evidence.first_seen.seconds = r->first_seen;
+      }
+      after.evidence.last_seen.seconds = std::max(after.evidence.last_seen.seconds, r->last_seen);
+      if (drives.insert(r->drive_id).second) after.provenance.drive_ids.push_back(r->drive_id);
+    }
+    const double offset_m = proposed.norm();
+    change.set_landmark_id(lm.id.value());
+    ToProto(lm, change.mutable_before());
+    ToProto(after, change.mutable_after());
+    FillEvidence(inliers, offset_m, change.mutable_evidence());
+    const bool automatic = change.kind() == proto::v1::CHANGE_KIND_REFINE &&
+                           offset_m <= o_.auto_apply_max_offset_m;
+    change.set_status(automatic ? proto::v1::CHANGE_STATUS_APPROVED
+                                : proto::v1::CHANGE_STATUS_PENDING);
+    std::vector<int64_t> seqs, row_ids;
+    for (const ObsRow& r : rows) {
+      seqs.push_back(r.batch_seq);
+      row_ids.push_back(r.id);
+    }
+    RL_ASSIGN_OR_RETURN(const int64_t id, Save(pending_id, change, seqs));
+    RL_RETURN_IF_ERROR(SetChangeId(c_, "fleet_observations", row_ids, id));
+    if (automatic) {
+      char comment[128];
+      std::snprintf(comment, sizeof(comment), "automatic: refinement of %.3f m <= %.3f m",
+                    offset_m, o_.auto_apply_max_offset_m);
+      RL_RETURN_IF_ERROR(review_rows::InsertDecision(c_, id, proto::v1::VERDICT_APPROVE,
+                                                     o_.author, comment, now_, 0));
+      auto_apply->push_back(id);
+    }
+    return Status::Ok();
+  }
+
+  Status Persistence(const Landmark& lm, double last_positive) {
+    RL_ASSIGN_OR_RETURN(const auto pending, PendingFor(lm.id.value(), true));
+    RL_ASSIGN_OR_RETURN(Statement * s, c_->Prepare(
+        "SELECT n.id, n.batch_seq, n.expected_detections, n.last_checked_unix_s, b.drive_id, "
+        "b.vehicle_id FROM fleet_negative n JOIN observation_batches b ON b.rowid = n.batch_seq "
+        "WHERE n.landmark_id = ?1 AND (n.change_id IS NULL OR n.change_id = ?2) ORDER BY n.id"));
+    s->Bind(1, lm.id.value()).Bind(2, pending.first);
+    std::vector<MissRecord> misses;
+    std::vector<ObsRow> rows;
+    while (true) {
+      RL_ASSIGN_OR_RETURN(const bool r, s->Step());
+      if (!r) break;
+      if (s->Double(3) <= last_positive) continue;  // Seen since: the miss no longer counts.
+      misses.push_back({std::string(s->Text(4)), s->Double(3), s->Double(2)});
+      ObsRow row;
+      row.id = s->Int(0);
+      row.batch_seq = s->Int(1);
+      row.first_seen = row.last_seen = s->Double(3);
+      row.drive_id = std::string(s->Text(4));
+      row.vehicle_id = std::string(s->Text(5));
+      rows.push_back(std::move(row));
+    }
+    const PersistenceResult p = EvaluatePersistence(last_positive, misses, o_.persistence);
+    const bool retire = p.p_exists < o_.retire_below_probability &&
+                        p.negative_drives >= o_.min_negative_drives &&
+                        p.unseen_span_s >= o_.min_unseen_span_s;
+    if (!retire) {
+      if (pending.first != 0 && p.p_exists >= o_.retire_below_probability) {
+        // Seen again: the pending retirement is withdrawn.
+        RL_ASSIGN_OR_RETURN(proto::v1::Change change, review_rows::Load(c_, pending.first));
+        change.set_status(proto::v1::CHANGE_STATUS_REJECTED);
+        RL_RETURN_IF_ERROR(review_rows::Update(c_, change, {}));
+        char comment[128];
+        std::snprintf(comment, sizeof(comment), "withdrawn: seen again, P(exists) = %.3f",
+                      p.p_exists);
+        RL_RETURN_IF_ERROR(review_rows::InsertDecision(c_, pending.first,
+                                                       proto::v1::VERDICT_REJECT, o_.author,
+                                                       comment, now_, 0));
+        ++report_->proposals_withdrawn;
+      }
+      return Status::Ok();
+    }
+    proto::v1::Change change;
+    change.set_kind(proto::v1::CHANGE_KIND_RETIRE);
+    change.set_status(proto::v1::CHANGE_STATUS_PENDING);
+    change.set_landmark_id(lm.id.value());
+    ToProto(lm, change.mutable_before());
+    std::vector<const ObsRow*> ptrs;
+    std::vector<int64_t> seqs, ids;
+    for (const ObsRow& r : rows) {
+      ptrs.push_back(&r);
+      seqs.push_back(r.batch_seq);
+      ids.push_back(r.id);
+    }
+    FillEvidence(ptrs, 0.0, change.mutable_evidence());
+    RL_ASSIGN_OR_RETURN(const int64_t id, Save(pending.first, change, seqs));
+    return SetChangeId(c_, "fleet_negative", ids, id);
+  }
+
+  // Open candidates: absorbed by a landmark of their class, attached to a pending addition, or
+  // clustered; a cluster seen by enough drives becomes a new addition.
+  Status MergeCandidates() {
+    RL_ASSIGN_OR_RETURN(Statement * s, c_->Prepare(
+        "SELECT c.id, c.batch_seq, c.lat_deg, c.lon_deg, c.cov_ee_m2, c.cov_en_m2, c.cov_nn_m2, "
+        "c.num_detections, c.first_seen_unix_s, b.drive_id, b.vehicle_id, c.class "
+        "FROM fleet_candidates c JOIN observation_batches b ON b.rowid = c.batch_seq "
+        "WHERE c.change_id IS NULL ORDER BY c.id"));
+    std::map<int, std::vector<ObsRow>> by_class;
+    while (true) {
+      RL_ASSIGN_OR_RETURN(const bool r, s->Step());
+      if (!r) break;
+      ObsRow o;
+      o.id = s->Int(0);
+      o.batch_seq = s->Int(1);
+      o.position = LatLon{s->Double(2), s->Double(3)};
+      o.cov = Cov(s, 4);
+      o.detections = s->Int(7);
+      o.first_seen = o.last_seen = s->Double(8);
+      o.drive_id = std::string(s->Text(9));
+      o.vehicle_id = std::string(s->Text(10));
+      o.landmark_class = static_cast<int>(s->Int(11));
+      by_class[o.landmark_class].push_back(std::move(o));
+    }
+    for (auto& [cls_int, rows] : by_class) {
+      const LandmarkClass cls = static_cast<LandmarkClass>(cls_int);
+      if (IsLinearClass(cls)) {
+        std::vector<int64_t> ids;
+        for (const ObsRow& r : rows) ids.push_back(r.id);
+        RL_RETURN_IF_ERROR(SetChangeId(c_, "fleet_candidates", ids, kNotSupported));
+        continue;
+      }
+      RL_RETURN_IF_ERROR(MergeCandidatesOfClass(cls, rows));
+    }
+    return Status::Ok();
+  }
+
+  Status MergeCandidatesOfClass(LandmarkClass cls, const std::vector<ObsRow>& rows) {
+    // Pending additions of this class.
+    struct PendingAdd {
+      int64_t id;
+      LatLon position;
+    };
+    std::vector<PendingAdd> pending;
+    {
+      RL_ASSIGN_OR_RETURN(const std::vector<int64_t> ids, Ints(c_,
+          "SELECT id FROM change_proposals WHERE status = 1 AND kind = ?1 ORDER BY id",
+          int64_t{proto::v1::CHANGE_KIND_ADD}));
+      for (int64_t id : ids) {
+        RL_ASSIGN_OR_RETURN(const proto::v1::Change ch, review_rows::Load(c_, id));
+        if (ch.after().landmark_class() != ToProto(cls) || ch.after().geometry_wgs84().empty()) {
+          continue;
+        }
+        pending.push_back({id, LatLon{ch.after().geometry_wgs84(0).lat_deg(),
+                                      ch.after().geometry_wgs84(0).lon_deg()}});
+      }
+    }
+    std::vector<const ObsRow*> open;
+    std::vector<int64_t> absorbed;
+    std::map<int64_t, std::vector<int64_t>> attach;  // pending add id -> candidate row ids
+    for (const ObsRow& r : rows) {
+      const LocalEnFrame frame(r.position);
+      RL_ASSIGN_OR_RETURN(const bool near_existing, NearActiveLandmark(cls, r.position, frame));
+      if (near_existing) {
+        absorbed.push_back(r.id);
+        continue;
+      }
+      bool attached = false;
+      for (const PendingAdd& p : pending) {
+        if (frame.ToEn(p.position).norm() <= o_.candidate_cluster_radius_m) {
+          attach[p.id].push_back(r.id);
+          attached = true;
+          break;
+        }
+      }
+      if (!attached) open.push_back(&r);
+    }
+    report_->candidates_absorbed += static_cast<int64_t>(absorbed.size());
+    RL_RETURN_IF_ERROR(SetChangeId(c_, "fleet_candidates", absorbed, kAbsorbed));
+    for (const auto& [id, row_ids] : attach) {
+      RL_RETURN_IF_ERROR(SetChangeId(c_, "fleet_candidates", row_ids, id));
+      RL_RETURN_IF_ERROR(RebuildAddition(cls, id));
+    }
+    if (open.empty()) return Status::Ok();
+    const LocalEnFrame frame(open[0]->position);
+    std::vector<Eigen::Vector2d> points;
+    for (const ObsRow* r : open) points.push_back(frame.ToEn(r->position));
+    for (const std::vector<int>& cluster : ClusterPoints(points, o_.candidate_cluster_radius_m)) {
+      std::vector<const ObsRow*> members;
+      for (int i : cluster) members.push_back(open[i]);
+      if (DistinctDrives(members) < o_.min_candidate_drives) continue;
+      proto::v1::Change change;
+      change.set_kind(proto::v1::CHANGE_KIND_ADD);
+      change.set_status(proto::v1::CHANGE_STATUS_PENDING);
+      std::vector<int64_t> seqs, ids;
+      for (const ObsRow* m : members) {
+        seqs.push_back(m->batch_seq);
+        ids.push_back(m->id);
+      }
+      RL_RETURN_IF_ERROR(FillAddition(cls, members, &change));
+      RL_ASSIGN_OR_RETURN(const int64_t id, Save(0, change, seqs));
+      RL_RETURN_IF_ERROR(SetChangeId(c_, "fleet_candidates", ids, id));
+    }
+    return Status::Ok();
+  }
+
+  Status FillAddition(LandmarkClass cls, const std::vector<const ObsRow*>& members,
+                      proto::v1::Change* change) {
+    const LocalEnFrame frame(members[0]->position);
+    std::vector<PointObservation> obs;
+    for (const ObsRow* m : members) obs.push_back({frame.ToEn(m->position), m->cov});
+    const FusionResult fused = FusePoints(obs, std::nullopt, o_.fusion);
+    std::vector<const ObsRow*> inliers;
+    for (size_t i = 0; i < members.size(); ++i) {
+      if (fused.weights[i] > 0) inliers.push_back(members[i]);
+    }
+    Landmark after;
+    after.landmark_class = cls;
+    after.geometry_wgs84 = {frame.ToLatLon(fused.mean_en_m)};
+    after.covariance_en_m2 = Floor(fused.cov_en_m2, o_.min_sigma_m);
+    after.provenance.source = LandmarkSource::kFleet;
+    after.provenance.source_id = "fleet:proposal";
+    std::set<std::string> drives;
+    for (const ObsRow* m : inliers) {
+      after.evidence.observation_count += m->detections;
+      if (after.evidence.first_seen.seconds == 0 || m->first_seen < after.evidence.first_seen.seconds) {
+        after.evidence.first_seen.seconds = m->first_seen;
+      }
+      after.evidence.last_seen.seconds = std::max(after.evidence.last_seen.seconds, m->last_seen);
+      if (drives.insert(m->drive_id).second) after.provenance.drive_ids.push_back(m->drive_id);
+    }
+    after.state = LandmarkState::kProposed;
+    ToProto(after, change->mutable_after());
+    FillEvidence(inliers, 0.0, change->mutable_evidence());
+    return Status::Ok();
+  }
+
+  Status RebuildAddition(LandmarkClass cls, int64_t change_id) {
+    RL_ASSIGN_OR_RETURN(Statement * s, c_->Prepare(
+        "SELECT c.id, c.batch_seq, c.lat_deg, c.lon_deg, c.cov_ee_m2, c.cov_en_m2, c.cov_nn_m2, "
+        "c.num_detections, c.first_seen_unix_s, b.drive_id, b.vehicle_id "
+        "FROM fleet_candidates c JOIN observation_batches b ON b.rowid = c.batch_seq "
+        "WHERE c.change_id = ?1 ORDER BY c.id"));
+    s->Bind(1, change_id);
+    std::vector<ObsRow> rows;
+    while (true) {
+      RL_ASSIGN_OR_RETURN(const bool r, s->Step());
+      if (!r) break;
+      ObsRow o;
+      o.id = s->Int(0);
+      o.batch_seq = s->Int(1);
+      o.position = LatLon{s->Double(2), s->Double(3)};
+      o.cov = Cov(s, 4);
+      o.detections = s->Int(7);
+      o.first_seen = o.last_seen = s->Double(8);
+      o.drive_id = std::string(s->Text(9));
+      o.vehicle_id = std::string(s->Text(10));
+      rows.push_back(std::move(o));
+    }
+    if (rows.empty()) return Status::Ok();
+    std::vector<const ObsRow*> members;
+    std::vector<int64_t> seqs;
+    for (const ObsRow& r : rows) {
+      members.push_back(&r);
+      seqs.push_back(r.batch_seq);
+    }
+    RL_ASSIGN_OR_RETURN(proto::v1::Change change, review_rows::Load(c_, change_id));
+    RL_RETURN_IF_ERROR(FillAddition(cls, members, &change));
+    RL_ASSIGN_OR_RETURN(const int64_t id, Save(change_id, change, seqs));
+    (void)id;
+    return Status::Ok();
+  }
+
+  StatusOr<bool> NearActiveLandmark(LandmarkClass cls, const LatLon& p, const LocalEnFrame& frame) {
+    const double r = o_.existing_landmark_radius_m;
+    const LatLon lo = frame.ToLatLon(Eigen::Vector2d(-r, -r));
+    const LatLon hi = frame.ToLatLon(Eigen::Vector2d(r, r));
+    LandmarkQuery q;
+    q.bbox = GeoBox{lo.lon_deg, lo.lat_deg, hi.lon_deg, hi.lat_deg};
+    q.classes = {cls};
+    q.max_results = 64;
+    RL_ASSIGN_OR_RETURN(const LandmarkList list, map_.QueryLandmarks(q));
+    const Eigen::Vector2d origin = frame.ToEn(p);
+    for (const Landmark& l : list.landmarks) {
+      if (l.geometry_wgs84.size() == 1) {
+        if ((frame.ToEn(l.geometry_wgs84[0]) - origin).norm() <= r) return true;
+        continue;
+      }
+      for (size_t i = 0; i + 1 < l.geometry_wgs84.size(); ++i) {
+        if (PointSegmentDistance(origin, frame.ToEn(l.geometry_wgs84[i]),
+                                 frame.ToEn(l.geometry_wgs84[i + 1])) <= r) {
+          return true;
+        }
+      }
+    }
+    return false;
+  }
+
+  MapStore& map_;
+  Connection* c_;
+  const MergeOptions& o_;
+  const double now_;
+  MergeReport* report_;
+};
+
+}  // namespace
+
+StatusOr<MergeReport> RunMerge(MapStore& map, ObservationStore& fleet, ReviewStore& review,
+                               const MergeOptions& options, double now_unix_s) {
+  MergeReport report;
+  // Changes left approved by an interrupted approval or merge.
+  RL_ASSIGN_OR_RETURN(const std::vector<int64_t> left_approved,
+                      fleet.WithConnection([](Connection* c) {
+                        return review_rows::IdsWithStatus(c, proto::v1::CHANGE_STATUS_APPROVED);
+                      }));
+  if (!left_approved.empty()) {
+    RL_RETURN_IF_ERROR(review
+                           .ApplyApproved(left_approved, options.author,
+                                          "apply " + std::to_string(left_approved.size()) +
+                                              " approved changes")
+                           .status());
+    report.approved_applied = static_cast<int64_t>(left_approved.size());
+  }
+  std::vector<int64_t> auto_apply;
+  RL_RETURN_IF_ERROR(fleet.WithConnection([&](Connection* c) -> Status {
+    RL_ASSIGN_OR_RETURN(auto tx, Transaction::Begin(c, Transaction::Kind::kWrite));
+    Merger merger(map, c, options, now_unix_s, &report);
+    RL_RETURN_IF_ERROR(merger.Run(&auto_apply));
+    return tx->Commit();
+  }));
+  if (!auto_apply.empty()) {
+    RL_ASSIGN_OR_RETURN(const Revision r,
+                        review.ApplyApproved(auto_apply, options.author,
+                                             "fleet merge: " + std::to_string(auto_apply.size()) +
+                                                 " automatic refinements"));
+    (void)r;
+    report.refinements_applied = static_cast<int64_t>(auto_apply.size());
+  }
+  RL_ASSIGN_OR_RETURN(report.revision, map.GetRevision());
+  return report;
+}
+
+}  // namespace rl::mapdb

@@ -1,0 +1,63 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "common/status.h"
+#include "mapdb/map_store.h"
+#include "mapdb/merge_math.h"
+#include "mapdb/observation_store.h"
+#include "mapdb/review_store.h"
+
+namespace rl::mapdb {
+
+// Settings of the fleet merge (mapdb/README.md, "Fleet merge").
+struct MergeOptions {
+  FusionOptions fusion;
+  PersistenceOptions persistence;
+  // A refinement whose position moves less than this is applied without review.
+  double auto_apply_max_offset_m = 0.10;
+  // Observations of a landmark (inliers) before a refinement is proposed.
+  int min_refine_observations = 2;
+  // A landmark is "moved" when the fleet's estimate (observations only) is farther than this
+  // from the map position AND inconsistent with it (chi-square gate, 2 dof, 99.9 %).
+  double move_min_offset_m = 0.30;
+  double move_gate_chi2 = 13.82;
+  int min_move_drives = 2;
+  // New landmarks: candidates of one class within this radius, from this many distinct drives.
+  double candidate_cluster_radius_m = 1.0;
+  int min_candidate_drives = 3;
+  // A candidate this close to an active landmark of its class is that landmark (an association
+  // the vehicle missed), not a new one.
+  double existing_landmark_radius_m = 1.0;
+  // Retirement: P(exists) below this, misses from this many drives, spread over this long.
+  double retire_below_probability = 0.05;
+  int min_negative_drives = 3;
+  double min_unseen_span_s = 3600.0;
+  // Floor of a fused landmark's 1-sigma position uncertainty (model error), m.
+  double min_sigma_m = 0.02;
+  std::string author = "fleet-merge";
+};
+
+struct MergeReport {
+  int64_t batches_merged = 0;
+  int64_t landmarks_examined = 0;
+  int64_t refinements_applied = 0;  // Automatically, below the threshold.
+  int64_t proposals_created = 0;    // Pending review.
+  int64_t proposals_updated = 0;    // Pending ones that got more evidence.
+  int64_t proposals_withdrawn = 0;  // Pending retirements of landmarks seen again.
+  int64_t candidates_absorbed = 0;  // Matched an existing landmark.
+  int64_t approved_applied = 0;     // Approved earlier, applied now (recovery).
+  Revision revision;                // The map revision after the merge.
+};
+
+// One merge pass over the batches stored since the last pass: fuses associated observations
+// into refinements or moves, clusters candidates into additions, evaluates the persistence of
+// landmarks with negative evidence into retirements; applies small refinements through `review`
+// (one MapStore::Apply, one revision), leaves the rest pending. Also applies changes left
+// approved by an interrupted approval. Runs in mapserver every --merge-interval-s, or as
+// `mapctl merge --db DB`. Not to be run by two processes on one database at once.
+StatusOr<MergeReport> RunMerge(MapStore& map, ObservationStore& fleet, ReviewStore& review,
+                               const MergeOptions& options, double now_unix_s);
+
+}  // namespace rl::mapdb
