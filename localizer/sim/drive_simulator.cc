@@ -56,13 +56,15 @@ DriveOptions DefaultDriveOptions(const std::string& scenario, const std::string&
   }
   if (scenario == "terminal") {
     // The paper's breakdown case: tractor-trailers crossing in front of the waiting ego.
-    o.traffic.crossing_probability = 0.8;
+    o.traffic.crossing_probability = 1.0;
     o.traffic.min_stop_s = 6.0;
     o.traffic.crossing_kind = "tractor_trailer";
     o.traffic.crossing_length_m = 16.5;
     o.traffic.crossing_width_m = 2.55;
     o.traffic.crossing_speed_mps = 3.0;
-    o.traffic.crossing_ahead_m = 13.0;
+    o.traffic.crossing_ahead_m = 10.5;
+    o.traffic.crossing_reflectivity = 4.0;  // Flat steel sides: a detection on nearly every ray.
+    o.traffic.oncoming_reflectivity = 1.2;
     o.traffic.oncoming_kind = "straddle_carrier";
     o.traffic.oncoming_length_m = 9.5;
     o.traffic.oncoming_width_m = 5.0;

@@ -50,9 +50,6 @@ Scene::Scene(const World& world) : world_(&world), grid_(8.0) {
   pts.clear();
   for (const auto& s : world.scatterers) pts.push_back(s.position_m);
   scatterer_grid_.Build(pts);
-  mover_info_.kind = SurfaceInfo::Kind::kMovingBox;
-  mover_info_.reflectivity = 0.8;
-  mover_info_.rcs_dbsm = 10.0;
 }
 
 void Scene::SetMovers(const std::vector<MovingBox>& movers) {
@@ -60,7 +57,14 @@ void Scene::SetMovers(const std::vector<MovingBox>& movers) {
   mover_a_.clear();
   mover_b_.clear();
   mover_of_.clear();
+  mover_info_.clear();
   for (size_t i = 0; i < movers.size(); ++i) {
+    SurfaceInfo info;
+    info.kind = SurfaceInfo::Kind::kMovingBox;
+    info.index = static_cast<int>(i);
+    info.reflectivity = movers[i].reflectivity;
+    info.rcs_dbsm = 10.0;
+    mover_info_.push_back(info);
     const auto c = BoxCorners(movers[i].T_map_box, movers[i].length_m, movers[i].width_m);
     for (size_t k = 0; k < 4; ++k) {
       mover_a_.push_back(c[k]);
@@ -86,7 +90,7 @@ bool Scene::CastOnce(const Eigen::Vector2d& origin, const Eigen::Vector2d& direc
   Eigen::Vector2d a, b;
   if (best_mover_segment >= 0) {
     hit->surface = -(1 + mover_of_[best_mover_segment]);
-    hit->info = &mover_info_;
+    hit->info = &mover_info_[mover_of_[best_mover_segment]];
     a = mover_a_[best_mover_segment];
     b = mover_b_[best_mover_segment];
   } else if (found) {

@@ -67,7 +67,7 @@ class Scene {
   std::vector<MovingBox> movers_;
   std::vector<Eigen::Vector2d> mover_a_, mover_b_;
   std::vector<int> mover_of_;
-  SurfaceInfo mover_info_;
+  std::vector<SurfaceInfo> mover_info_;  // One per mover.
   PointGrid point_grid_;
   PointGrid scatterer_grid_;
 };

@@ -86,6 +86,9 @@ void Traffic::At(double t, std::vector<MovingBox>* out) const {
     box.kind = a.kind;
     box.length_m = a.length_m;
     box.width_m = a.width_m;
+    box.reflectivity = a.mode == Mode::kCrossing   ? options_.crossing_reflectivity
+                       : a.mode == Mode::kOncoming ? options_.oncoming_reflectivity
+                                                   : 0.8;
     switch (a.mode) {
       case Mode::kLead: {
         const VehicleState future = ego_->At(t + options_.lead_time_s);

@@ -24,6 +24,7 @@ struct MovingBox {
   SE2 T_map_box;
   Eigen::Vector2d velocity_m = Eigen::Vector2d::Zero();
   double length_m = 4.5, width_m = 1.8;
+  double reflectivity = 0.8;       // Radar detection probability scale of its faces.
 };
 
 struct TrafficOptions {
@@ -40,6 +41,8 @@ struct TrafficOptions {
   std::string crossing_kind = "car";
   double crossing_length_m = 4.5, crossing_width_m = 1.8, crossing_speed_mps = 5.0;
   double crossing_ahead_m = 9.0;   // Distance of the crossing line ahead of the ego rear axle.
+  double crossing_reflectivity = 0.8;  // A tractor-trailer's flat sides reflect more than a car.
+  double oncoming_reflectivity = 0.8;
 };
 
 class Traffic {
