@@ -1,6 +1,12 @@
 # localizer/radar: pure radar processing (odometry after Kellner, calibration, features).
 # Sees rl_common, Eigen, Ceres and CGAL only: no files, clocks, logging or printing.
 add_library(rl_radar
+  # Odometry (Sec. III-B) and calibration.
+  odr.cc
+  ego_motion.cc
+  ego_motion_tracker.cc
+  calibration.cc
+  calibration_json.cc
   # Landmark features (Sec. III-C): aggregation, OPTICS, line MSAC.
   aggregation.cc
   optics.cc
@@ -8,7 +14,7 @@ add_library(rl_radar
   features.cc
 )
 target_include_directories(rl_radar PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(rl_radar PUBLIC rl_common Eigen3::Eigen CGAL::CGAL)
+target_link_libraries(rl_radar PUBLIC rl_common Eigen3::Eigen Ceres::ceres CGAL::CGAL)
 
 if(RL_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)

@@ -1,0 +1,321 @@
+#include "localizer/radar/calibration.h"
+
+#include <algorithm>
+#include <cmath>
+#include <array>
+#include <memory>
+
+#include <ceres/ceres.h>
+
+namespace rl::radar {
+
+Status CalibrationOptions::Validate() const {
+  if (!(min_yaw_rate_for_position_radps >= 0.0)) {
+    return InvalidArgumentError("CalibrationOptions.min_yaw_rate_for_position_radps must be >= 0");
+  }
+  if (!(min_azimuth_spread_rad >= 0.0)) {
+    return InvalidArgumentError("CalibrationOptions.min_azimuth_spread_rad must be >= 0");
+  }
+  if (min_detections_per_scan < 3) {
+    return InvalidArgumentError("CalibrationOptions.min_detections_per_scan must be >= 3");
+  }
+  if (max_detections_per_sensor < 10) {
+    return InvalidArgumentError("CalibrationOptions.max_detections_per_sensor must be >= 10");
+  }
+  if (!(prior_yaw_rad > 0.0 && prior_position_m > 0.0 && prior_alpha > 0.0)) {
+    return InvalidArgumentError("CalibrationOptions.prior_* must be > 0");
+  }
+  if (!(huber_sigmas > 0.0)) return InvalidArgumentError("CalibrationOptions.huber_sigmas must be > 0");
+  if (online_window < 1) return InvalidArgumentError("CalibrationOptions.online_window must be >= 1");
+  if (max_iterations < 1) return InvalidArgumentError("CalibrationOptions.max_iterations must be >= 1");
+  return Status::Ok();
+}
+
+std::vector<RadarSensor> Calibration::Apply(const std::vector<RadarSensor>& initial) const {
+  std::vector<RadarSensor> out = initial;
+  for (auto& s : out) {
+    for (const auto& c : sensors) {
+      if (c.sensor.id == s.id) {
+        s.x_m = c.sensor.x_m;
+        s.y_m = c.sensor.y_m;
+        s.yaw_rad = c.sensor.yaw_rad;
+        s.alpha_doppler = c.sensor.alpha_doppler;
+        s.alpha_azimuth = c.sensor.alpha_azimuth;
+      }
+    }
+  }
+  return out;
+}
+
+namespace {
+
+// Parameter block layout: [beta, x, y, alpha_vD, alpha_thetaS].
+enum { kYaw = 0, kX, kY, kAlphaD, kAlphaA, kNumParams };
+
+// Residual of one detection (normalised by its sigma) for the sensor parameters.
+struct DopplerCalibrationCost {
+  double azimuth_s, doppler, omega, vx, vy, inv_sigma;
+  template <typename T>
+  bool operator()(const T* const p, T* residual) const {
+    const T theta = p[kYaw] + p[kAlphaA] * azimuth_s;
+    const T vsx = vx - omega * p[kY];
+    const T vsy = vy + omega * p[kX];
+    residual[0] = (-p[kAlphaD] * doppler - (cos(theta) * vsx + sin(theta) * vsy)) * inv_sigma;
+    return true;
+  }
+};
+
+// Prior of the parameters towards the initial values (1-sigma per parameter).
+struct PriorCost {
+  double initial[kNumParams];
+  double inv_sigma[kNumParams];
+  template <typename T>
+  bool operator()(const T* const p, T* residual) const {
+    for (int k = 0; k < kNumParams; ++k) residual[k] = (p[k] - initial[k]) * inv_sigma[k];
+    return true;
+  }
+};
+
+double Sigma(const RadarSensor& s, const Eigen::Vector3d& motion, double azimuth_s) {
+  // sigma of the residual: Doppler noise plus the azimuth noise times the tangential velocity.
+  const double theta = s.yaw_rad + s.alpha_azimuth * azimuth_s;
+  const double vsx = motion[1] - motion[0] * s.y_m, vsy = motion[2] + motion[0] * s.x_m;
+  const double h = -std::sin(theta) * vsx + std::cos(theta) * vsy;
+  return std::sqrt(s.sigma_doppler_mps * s.sigma_doppler_mps +
+                   h * h * s.sigma_azimuth_rad * s.sigma_azimuth_rad);
+}
+
+std::array<double, kNumParams> ToParams(const RadarSensor& s) {
+  return {s.yaw_rad, s.x_m, s.y_m, s.alpha_doppler, s.alpha_azimuth};
+}
+
+void FromParams(const double* p, RadarSensor* s) {
+  s->yaw_rad = p[kYaw];
+  s->x_m = p[kX];
+  s->y_m = p[kY];
+  s->alpha_doppler = p[kAlphaD];
+  s->alpha_azimuth = p[kAlphaA];
+}
+
+double AzimuthSpread(const std::vector<const Eigen::Vector2d*>& d) {
+  if (d.size() < 2) return 0.0;
+  double m = 0.0;
+  for (auto* p : d) m += (*p)[0];
+  m /= d.size();
+  double v = 0.0;
+  for (auto* p : d) v += ((*p)[0] - m) * ((*p)[0] - m);
+  return std::sqrt(v / (d.size() - 1));
+}
+
+PriorCost MakePrior(const RadarSensor& s, const CalibrationOptions& o) {
+  PriorCost prior;
+  const auto p = ToParams(s);
+  for (int k = 0; k < kNumParams; ++k) prior.initial[k] = p[k];
+  prior.inv_sigma[kYaw] = 1.0 / o.prior_yaw_rad;
+  prior.inv_sigma[kX] = prior.inv_sigma[kY] = 1.0 / o.prior_position_m;
+  prior.inv_sigma[kAlphaD] = prior.inv_sigma[kAlphaA] = 1.0 / o.prior_alpha;
+  return prior;
+}
+
+// Holds the parameters that the data cannot determine.
+void SetConstantParams(bool position, bool alpha_azimuth, double* block,
+                       ceres::Problem* problem) {
+  std::vector<int> fixed;
+  fixed.reserve(3);
+  if (!position) {
+    fixed.push_back(kX);
+    fixed.push_back(kY);
+  }
+  if (!alpha_azimuth) fixed.push_back(kAlphaA);
+  if (!fixed.empty()) {
+    problem->SetManifold(block, new ceres::SubsetManifold(kNumParams, fixed));
+  }
+}
+
+double ResidualRms(const RadarSensor& s,
+                   const std::vector<std::pair<const Eigen::Vector3d*, const Eigen::Vector2d*>>& d) {
+  if (d.empty()) return 0.0;
+  double sum = 0.0;
+  for (const auto& [m, det] : d) {
+    const double theta = s.yaw_rad + s.alpha_azimuth * (*det)[0];
+    const double pred = std::cos(theta) * ((*m)[1] - (*m)[0] * s.y_m) +
+                        std::sin(theta) * ((*m)[2] + (*m)[0] * s.x_m);
+    const double r = -s.alpha_doppler * (*det)[1] - pred;
+    sum += r * r;
+  }
+  return std::sqrt(sum / d.size());
+}
+
+}  // namespace
+
+bool CalibrateScan(const CalibrationObservation& observation, const RadarSensor& initial,
+                   const CalibrationOptions& options, SensorCalibration* out) {
+  const int n = static_cast<int>(observation.azimuth_doppler.size());
+  if (n < options.min_detections_per_scan) return false;
+  std::vector<const Eigen::Vector2d*> dets;
+  for (const auto& d : observation.azimuth_doppler) dets.push_back(&d);
+  const bool position = std::abs(observation.motion[0]) >= options.min_yaw_rate_for_position_radps;
+  const bool alpha_a = AzimuthSpread(dets) >= options.min_azimuth_spread_rad;
+  auto params = ToParams(initial);
+  ceres::Problem problem;
+  for (const auto& d : observation.azimuth_doppler) {
+    const double inv_sigma = 1.0 / Sigma(initial, observation.motion, d[0]);
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<DopplerCalibrationCost, 1, kNumParams>(
+            new DopplerCalibrationCost{d[0], d[1], observation.motion[0], observation.motion[1],
+                                       observation.motion[2], inv_sigma}),
+        new ceres::HuberLoss(options.huber_sigmas), params.data());
+  }
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PriorCost, kNumParams, kNumParams>(
+                               new PriorCost(MakePrior(initial, options))),
+                           nullptr, params.data());
+  SetConstantParams(position, alpha_a, params.data(), &problem);
+  ceres::Solver::Options solver;
+  solver.max_num_iterations = 20;
+  solver.linear_solver_type = ceres::DENSE_QR;
+  solver.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  if (!summary.IsSolutionUsable()) return false;
+  out->sensor = initial;
+  FromParams(params.data(), &out->sensor);
+  out->yaw_estimated = out->alpha_doppler_estimated = true;
+  out->position_estimated = position;
+  out->alpha_azimuth_estimated = alpha_a;
+  out->num_detections = n;
+  std::vector<std::pair<const Eigen::Vector3d*, const Eigen::Vector2d*>> pairs;
+  for (const auto& d : observation.azimuth_doppler) pairs.push_back({&observation.motion, &d});
+  out->residual_rms_mps = ResidualRms(out->sensor, pairs);
+  return true;
+}
+
+OnlineCalibration::OnlineCalibration(std::vector<RadarSensor> initial, CalibrationOptions options)
+    : initial_(std::move(initial)), options_(options), buffers_(initial_.size()) {}
+
+void OnlineCalibration::Add(const CalibrationObservation& observation) {
+  for (size_t k = 0; k < initial_.size(); ++k) {
+    if (initial_[k].id != observation.sensor) continue;
+    SensorCalibration c;
+    if (!CalibrateScan(observation, initial_[k], options_, &c)) return;
+    Buffers& b = buffers_[k];
+    auto push = [&](std::vector<double>* v, double value) {
+      v->push_back(value);
+      if (static_cast<int>(v->size()) > options_.online_window) v->erase(v->begin());
+    };
+    push(&b.yaw, c.sensor.yaw_rad);
+    push(&b.alpha_doppler, c.sensor.alpha_doppler);
+    if (c.position_estimated) {
+      push(&b.x, c.sensor.x_m);
+      push(&b.y, c.sensor.y_m);
+    }
+    if (c.alpha_azimuth_estimated) push(&b.alpha_azimuth, c.sensor.alpha_azimuth);
+    return;
+  }
+}
+
+int OnlineCalibration::num_estimates(SensorId id) const {
+  for (size_t k = 0; k < initial_.size(); ++k) {
+    if (initial_[k].id == id) return static_cast<int>(buffers_[k].yaw.size());
+  }
+  return 0;
+}
+
+Calibration OnlineCalibration::Current() const {
+  auto median = [](std::vector<double> v, double fallback) {
+    if (v.empty()) return fallback;
+    const size_t mid = v.size() / 2;
+    std::nth_element(v.begin(), v.begin() + mid, v.end());
+    return v[mid];
+  };
+  Calibration cal;
+  cal.reference = "online";
+  for (size_t k = 0; k < initial_.size(); ++k) {
+    const Buffers& b = buffers_[k];
+    SensorCalibration c;
+    c.sensor = initial_[k];
+    c.sensor.yaw_rad = median(b.yaw, initial_[k].yaw_rad);
+    c.sensor.alpha_doppler = median(b.alpha_doppler, initial_[k].alpha_doppler);
+    c.sensor.x_m = median(b.x, initial_[k].x_m);
+    c.sensor.y_m = median(b.y, initial_[k].y_m);
+    c.sensor.alpha_azimuth = median(b.alpha_azimuth, initial_[k].alpha_azimuth);
+    c.yaw_estimated = c.alpha_doppler_estimated = !b.yaw.empty();
+    c.position_estimated = !b.x.empty();
+    c.alpha_azimuth_estimated = !b.alpha_azimuth.empty();
+    c.num_detections = static_cast<int>(b.yaw.size());
+    cal.sensors.push_back(c);
+  }
+  return cal;
+}
+
+Calibration CalibrateOffline(const std::vector<CalibrationObservation>& observations,
+                             const std::vector<RadarSensor>& initial,
+                             const CalibrationOptions& options) {
+  Calibration cal;
+  ceres::Problem problem;
+  std::vector<std::array<double, kNumParams>> params(initial.size());
+  std::vector<std::vector<std::pair<const Eigen::Vector3d*, const Eigen::Vector2d*>>> data(
+      initial.size());
+  for (const auto& ob : observations) {
+    for (size_t k = 0; k < initial.size(); ++k) {
+      if (initial[k].id != ob.sensor) continue;
+      for (const auto& d : ob.azimuth_doppler) data[k].push_back({&ob.motion, &d});
+    }
+  }
+  std::vector<bool> position(initial.size()), alpha_a(initial.size());
+  for (size_t k = 0; k < initial.size(); ++k) {
+    params[k] = ToParams(initial[k]);
+    auto& d = data[k];
+    if (d.empty()) continue;
+    // Evenly thin very long drives (the information grows slower than the cost).
+    if (static_cast<int>(d.size()) > options.max_detections_per_sensor) {
+      std::vector<std::pair<const Eigen::Vector3d*, const Eigen::Vector2d*>> thin;
+      const double step = static_cast<double>(d.size()) / options.max_detections_per_sensor;
+      for (int i = 0; i < options.max_detections_per_sensor; ++i) thin.push_back(d[static_cast<size_t>(i * step)]);
+      d = std::move(thin);
+    }
+    double sum_w2 = 0.0;
+    std::vector<const Eigen::Vector2d*> dets;
+    for (const auto& [m, det] : d) {
+      sum_w2 += (*m)[0] * (*m)[0];
+      dets.push_back(det);
+    }
+    position[k] = std::sqrt(sum_w2 / d.size()) >= options.min_yaw_rate_for_position_radps;
+    alpha_a[k] = AzimuthSpread(dets) >= options.min_azimuth_spread_rad;
+    for (const auto& [m, det] : d) {
+      const double inv_sigma = 1.0 / Sigma(initial[k], *m, (*det)[0]);
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<DopplerCalibrationCost, 1, kNumParams>(
+              new DopplerCalibrationCost{(*det)[0], (*det)[1], (*m)[0], (*m)[1], (*m)[2],
+                                         inv_sigma}),
+          new ceres::HuberLoss(options.huber_sigmas), params[k].data());
+    }
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PriorCost, kNumParams, kNumParams>(
+                                 new PriorCost(MakePrior(initial[k], options))),
+                             nullptr, params[k].data());
+    SetConstantParams(position[k], alpha_a[k], params[k].data(), &problem);
+  }
+  if (problem.NumResidualBlocks() > 0) {
+    ceres::Solver::Options solver;
+    solver.max_num_iterations = options.max_iterations;
+    solver.linear_solver_type = ceres::DENSE_QR;
+    solver.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver, &problem, &summary);
+  }
+  for (size_t k = 0; k < initial.size(); ++k) {
+    SensorCalibration c;
+    c.sensor = initial[k];
+    if (!data[k].empty()) {
+      FromParams(params[k].data(), &c.sensor);
+      c.yaw_estimated = c.alpha_doppler_estimated = true;
+      c.position_estimated = position[k];
+      c.alpha_azimuth_estimated = alpha_a[k];
+    }
+    c.num_detections = static_cast<int>(data[k].size());
+    c.residual_rms_mps = ResidualRms(c.sensor, data[k]);
+    cal.sensors.push_back(c);
+  }
+  return cal;
+}
+
+}  // namespace rl::radar

@@ -1,0 +1,108 @@
+#pragma once
+
+// Step 3b of the paper's Sec. III-B: calibration of every radar's mounting (beta_j, x_j, y_j) and
+// scale factors (alpha_vD, alpha_thetaS) from a reference ego-motion, which is either a
+// reference system (truth.csv) or the radar odometry itself.
+//
+// Model, per static detection (theta^S, v^D) of radar j seen while the vehicle moves with the
+// reference (omega, vx, vy) at the scan time T_j:
+//   -alpha_vD v^D = cos(theta) (vx - omega y_j) + sin(theta) (vy + omega x_j),
+//   theta = beta_j + alpha_thetaS theta^S,
+// i.e. one row of Eq. (odo_overall) solved for the sensor parameters instead of the motion.
+//
+// Observability: beta_j and alpha_vD need motion only; alpha_thetaS needs detections spread
+// over the field of view; the position (x_j, y_j) enters only through omega x_j and omega y_j,
+// so it needs yaw rate (the paper: "only ... in driving situations with a finite yaw rate").
+// Parameters without enough excitation are held at their prior value and reported as such.
+// With the radar odometry as reference, a rotation of all mountings by one common angle and a
+// common Doppler scale only rotate and scale the estimated motion: these two directions are not
+// observable and are held by the priors (the nominal mounting's mean is kept).
+//
+//  Online: every scan gives one small estimate; the per-parameter median of all of them is the
+//          calibration ("collected in a median filter").
+//  Offline: the inlier detections of the whole drive (minus the cycles Step 4a flagged) go into
+//          one Ceres problem over all radars with a robust loss.
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "common/ids.h"
+#include "common/status.h"
+#include "common/time.h"
+#include "localizer/radar/ego_motion.h"
+
+namespace rl::radar {
+
+// The static detections of one scan with the reference motion at the scan time.
+struct CalibrationObservation {
+  SensorId sensor;
+  Timestamp t;
+  Eigen::Vector3d motion = Eigen::Vector3d::Zero();  // (omega, vx, vy) at t.
+  std::vector<Eigen::Vector2d> azimuth_doppler;      // (theta^S rad, v^D m/s) per detection.
+};
+
+struct CalibrationOptions {
+  // Excitation needed before a parameter is estimated (else held at its prior).
+  double min_yaw_rate_for_position_radps = 0.05;  // rms omega over the data (offline) or
+                                                  // |omega| of the scan (online).
+  double min_azimuth_spread_rad = 0.2;            // Std of theta^S for alpha_thetaS.
+  int min_detections_per_scan = 8;                // Online: smaller scans are skipped.
+  int max_detections_per_sensor = 20000;          // Offline: evenly thinned beyond this.
+  // Priors (1-sigma) towards the initial value: they fix the gauge of the radar reference and
+  // keep parameters without excitation in place; weak against thousands of detections.
+  double prior_yaw_rad = 0.05;
+  double prior_position_m = 0.3;
+  double prior_alpha = 0.1;
+  double huber_sigmas = 2.0;     // Robust loss on the normalised residual (offline).
+  int online_window = 5000;      // Per-scan estimates kept by the median filter.
+  int max_iterations = 50;       // Ceres iterations (offline).
+  Status Validate() const;
+};
+
+struct SensorCalibration {
+  RadarSensor sensor;              // Calibrated mounting and scale factors.
+  bool yaw_estimated = false;
+  bool position_estimated = false;
+  bool alpha_doppler_estimated = false;
+  bool alpha_azimuth_estimated = false;
+  int num_detections = 0;          // Offline: detections used; online: per-scan estimates.
+  double residual_rms_mps = 0.0;   // Of the Doppler residual after calibration.
+};
+
+struct Calibration {
+  std::string reference;           // "truth" or "radar" (or what the caller names).
+  std::vector<SensorCalibration> sensors;
+  // The calibrated sensors, in the order of `initial` (sensors without a calibration keep theirs).
+  std::vector<RadarSensor> Apply(const std::vector<RadarSensor>& initial) const;
+};
+
+// One scan's estimate (the online path's per-cycle step). Returns false when the scan is too
+// small or the problem does not converge.
+bool CalibrateScan(const CalibrationObservation& observation, const RadarSensor& initial,
+                   const CalibrationOptions& options, SensorCalibration* out);
+
+// The online path: per-scan estimates into a median filter.
+class OnlineCalibration {
+ public:
+  OnlineCalibration(std::vector<RadarSensor> initial, CalibrationOptions options);
+  void Add(const CalibrationObservation& observation);
+  // Per-parameter medians; sensors without estimates keep the initial values.
+  Calibration Current() const;
+  int num_estimates(SensorId id) const;
+
+ private:
+  struct Buffers {
+    std::vector<double> yaw, x, y, alpha_doppler, alpha_azimuth;
+  };
+  std::vector<RadarSensor> initial_;
+  CalibrationOptions options_;
+  std::vector<Buffers> buffers_;  // Parallel to initial_.
+};
+
+// The offline path: all observations together, all radars in one problem.
+Calibration CalibrateOffline(const std::vector<CalibrationObservation>& observations,
+                             const std::vector<RadarSensor>& initial,
+                             const CalibrationOptions& options);
+
+}  // namespace rl::radar

@@ -1,0 +1,465 @@
+#include "localizer/radar/ego_motion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+
+#include <Eigen/Dense>
+
+namespace rl::radar {
+
+std::vector<RadarSensor> RadarSensorsFromDrive(const DriveInfo& drive) {
+  std::vector<RadarSensor> sensors;
+  for (const auto& s : drive.sensors) {
+    if (s.type != SensorType::kRadar) continue;
+    RadarSensor r;
+    r.id = s.id;
+    r.x_m = s.T_vehicle_sensor.x();
+    r.y_m = s.T_vehicle_sensor.y();
+    r.yaw_rad = s.T_vehicle_sensor.yaw();
+    if (s.sigma_doppler_mps && *s.sigma_doppler_mps > 0.0) r.sigma_doppler_mps = *s.sigma_doppler_mps;
+    if (s.sigma_azimuth_rad && *s.sigma_azimuth_rad > 0.0) r.sigma_azimuth_rad = *s.sigma_azimuth_rad;
+    sensors.push_back(r);
+  }
+  return sensors;
+}
+
+const char* TerminationName(EgoMotion::Termination t) {
+  switch (t) {
+    case EgoMotion::Termination::kConverged: return "converged";
+    case EgoMotion::Termination::kTooFewDetections: return "too_few_detections";
+    case EgoMotion::Termination::kTooFewInliers: return "too_few_inliers";
+    case EgoMotion::Termination::kNotConverged: return "not_converged";
+    case EgoMotion::Termination::kPredicted: return "predicted";
+  }
+  return "unknown";
+}
+
+Status EgoMotionOptions::Validate() const {
+  auto positive = [](double v, const char* name) -> Status {
+    if (!(v > 0.0) || !std::isfinite(v)) {
+      return InvalidArgumentError(std::string("EgoMotionOptions.") + name + " must be > 0, is " +
+                                  std::to_string(v));
+    }
+    return Status::Ok();
+  };
+  RL_RETURN_IF_ERROR(positive(max_longitudinal_accel_mps2, "max_longitudinal_accel_mps2"));
+  RL_RETURN_IF_ERROR(positive(max_lateral_accel_mps2, "max_lateral_accel_mps2"));
+  RL_RETURN_IF_ERROR(positive(max_yaw_accel_radps2, "max_yaw_accel_radps2"));
+  RL_RETURN_IF_ERROR(positive(gate_margin_mps, "gate_margin_mps"));
+  RL_RETURN_IF_ERROR(positive(gate_margin_radps, "gate_margin_radps"));
+  RL_RETURN_IF_ERROR(positive(gate_sigmas, "gate_sigmas"));
+  RL_RETURN_IF_ERROR(positive(msac_threshold_sigmas, "msac_threshold_sigmas"));
+  if (msac.max_iterations < 1) return InvalidArgumentError("EgoMotionOptions.msac.max_iterations must be >= 1");
+  if (!(msac.confidence > 0.0 && msac.confidence < 1.0)) {
+    return InvalidArgumentError("EgoMotionOptions.msac.confidence must be in (0, 1)");
+  }
+  if (min_inliers < 4) return InvalidArgumentError("EgoMotionOptions.min_inliers must be >= 4");
+  if (min_detections < min_inliers) {
+    return InvalidArgumentError("EgoMotionOptions.min_detections must be >= min_inliers");
+  }
+  if (!(min_inlier_ratio >= 0.0 && min_inlier_ratio < 1.0)) {
+    return InvalidArgumentError("EgoMotionOptions.min_inlier_ratio must be in [0, 1)");
+  }
+  if (odr.max_iterations < 1) return InvalidArgumentError("EgoMotionOptions.odr.max_iterations must be >= 1");
+  return Status::Ok();
+}
+
+Status NaiveEgoMotionOptions::Validate() const {
+  if (!(threshold_mps > 0.0)) return InvalidArgumentError("NaiveEgoMotionOptions.threshold_mps must be > 0");
+  if (ransac.max_iterations < 1) return InvalidArgumentError("NaiveEgoMotionOptions.ransac.max_iterations must be >= 1");
+  if (min_inliers < 4) return InvalidArgumentError("NaiveEgoMotionOptions.min_inliers must be >= 4");
+  return Status::Ok();
+}
+
+namespace {
+
+// One equation of Eq. (odo_overall) with its origin.
+struct Equation {
+  OdrObservation obs;
+  InlierRef ref;
+  int sensor_slot = 0;  // Index of the sensor in the window (for counting radars).
+  double c = 1.0, s = 0.0;  // cos and sin of obs.azimuth_rad (computed once).
+
+  Eigen::Vector3d Gradient() const {  // One row of M_j S_j.
+    return {obs.sensor_x_m * s - obs.sensor_y_m * c, c, s};
+  }
+  double Model(const Eigen::Vector3d& x) const {
+    return c * (x[1] - x[0] * obs.sensor_y_m) + s * (x[2] + x[0] * obs.sensor_x_m);
+  }
+  double AzimuthDerivative(const Eigen::Vector3d& x) const {
+    return -s * (x[1] - x[0] * obs.sensor_y_m) + c * (x[2] + x[0] * obs.sensor_x_m);
+  }
+  // Variance of the residual at x: sigma_y^2 + (df/dtheta sigma_theta)^2.
+  double ResidualVariance(const Eigen::Vector3d& x) const {
+    const double h = AzimuthDerivative(x);
+    return obs.sigma_velocity_mps * obs.sigma_velocity_mps +
+           h * h * obs.sigma_azimuth_rad * obs.sigma_azimuth_rad;
+  }
+};
+
+// Step 1: the system of equations over all radars' detections (Eq. odo_overall, s_j_m_j), each
+// radar with its mounting and scale factors, synchronised from T_j to T_odo:
+//   v^D_j -> v^D_j - Delta v_j,  M_j -> M_j^{T_odo} (azimuths + Delta psi_j),
+//   Delta v_j = M_j S_j x(T_j) - M_j^{T_odo} S_j x(T_odo),  Delta psi_j = psi(T_j) - psi(T_odo),
+// with x(tau) and psi(tau) extrapolated from the last cycles (`prior`).
+std::vector<Equation> BuildSystem(const std::vector<ScanInput>& window, Timestamp t_odo,
+                                  const MotionPrior* prior, bool time_sync) {
+  std::vector<Equation> eqs;
+  size_t total = 0;
+  for (const auto& in : window) total += in.scan->detections.size();
+  eqs.reserve(total);
+  for (size_t s = 0; s < window.size(); ++s) {
+    const RadarSensor& sensor = *window[s].sensor;
+    const RadarScan& scan = *window[s].scan;
+    const bool sync = time_sync && prior != nullptr;
+    double dpsi = 0.0, cos_dpsi = 1.0, sin_dpsi = 0.0;
+    Eigen::Vector3d x_tj = Eigen::Vector3d::Zero(), x_todo = Eigen::Vector3d::Zero();
+    if (sync) {
+      dpsi = prior->HeadingChange(t_odo, scan.t);  // psi(T_j) - psi(T_odo)
+      cos_dpsi = std::cos(dpsi);
+      sin_dpsi = std::sin(dpsi);
+      x_tj = prior->MotionAt(scan.t);
+      x_todo = prior->MotionAt(t_odo);
+    }
+    for (size_t i = 0; i < scan.detections.size(); ++i) {
+      const RadarDetection& d = scan.detections[i];
+      if (!std::isfinite(d.azimuth_rad) || !std::isfinite(d.doppler_mps)) continue;
+      Equation e;
+      e.obs.sensor_x_m = sensor.x_m;
+      e.obs.sensor_y_m = sensor.y_m;
+      // theta_{j,i} = beta_j + alpha_thetaS theta^S_{j,i}; y = -alpha_vD v^D (spec's sign).
+      e.obs.azimuth_rad = sensor.yaw_rad + sensor.alpha_azimuth * d.azimuth_rad;
+      e.obs.velocity_mps = -sensor.alpha_doppler * d.doppler_mps;
+      e.obs.sigma_azimuth_rad = std::abs(sensor.alpha_azimuth) * sensor.sigma_azimuth_rad;
+      e.obs.sigma_velocity_mps = std::abs(sensor.alpha_doppler) * sensor.sigma_doppler_mps;
+      e.c = std::cos(e.obs.azimuth_rad);
+      e.s = std::sin(e.obs.azimuth_rad);
+      if (sync) {
+        // Delta v = M_j S_j x(T_j) - M_j^{T_odo} S_j x(T_odo); M^{T_odo}: azimuths + Delta psi.
+        const double before = e.Model(x_tj);
+        const double c = e.c * cos_dpsi - e.s * sin_dpsi;
+        e.s = e.s * cos_dpsi + e.c * sin_dpsi;
+        e.c = c;
+        e.obs.azimuth_rad += dpsi;
+        e.obs.velocity_mps -= before - e.Model(x_todo);
+      }
+      e.ref = {static_cast<int>(s), static_cast<int>(i)};
+      e.sensor_slot = static_cast<int>(s);
+      eqs.push_back(e);
+    }
+  }
+  return eqs;
+}
+
+// Step 2, first stage: keep the detections whose velocity the vehicle could produce, given the
+// prior and the largest changes of the vehicle model since the last accepted result.
+std::vector<Equation> Gate(const std::vector<Equation>& eqs, Timestamp t_odo,
+                           const MotionPrior& prior, const EgoMotionOptions& o) {
+  const Eigen::Vector3d x = prior.MotionAt(t_odo);
+  const double dt = std::max(0.0, prior.age_s + (t_odo - prior.t_ref));
+  const Eigen::Vector3d bound(o.max_yaw_accel_radps2 * dt + o.gate_margin_radps,
+                              o.max_longitudinal_accel_mps2 * dt + o.gate_margin_mps,
+                              o.max_lateral_accel_mps2 * dt + o.gate_margin_mps);
+  std::vector<Equation> kept;
+  kept.reserve(eqs.size());
+  for (const auto& e : eqs) {
+    const Eigen::Vector3d g = e.Gradient();
+    const double gate = g.cwiseAbs().dot(bound) + o.gate_sigmas * std::sqrt(e.ResidualVariance(x));
+    if (std::abs(e.obs.velocity_mps - g.dot(x)) <= gate) kept.push_back(e);
+  }
+  return kept;
+}
+
+// Step 2, second stage: MSAC on the plane z = a omega + c vx, with z = y - sin(theta) vy_prior.
+std::vector<int> Msac2d(const std::vector<Equation>& eqs, double vy, double threshold_sigmas,
+                        const EgoMotionOptions& o, Eigen::Vector2d* model_out) {
+  const int n = static_cast<int>(eqs.size());
+  std::vector<double> a(n), c(n), z(n), s(n), co(n);
+  for (int i = 0; i < n; ++i) {
+    const auto& ob = eqs[i].obs;
+    co[i] = eqs[i].c;
+    s[i] = eqs[i].s;
+    a[i] = ob.sensor_x_m * s[i] - ob.sensor_y_m * co[i];
+    c[i] = co[i];
+    z[i] = ob.velocity_mps - s[i] * vy;
+  }
+  const double k2 = threshold_sigmas * threshold_sigmas;
+  const std::vector<double> threshold_sq(n, k2);
+  auto fit = [&](const int* idx, int) -> std::optional<Eigen::Vector2d> {
+    const int i = idx[0], j = idx[1];
+    const double det = a[i] * c[j] - a[j] * c[i];
+    if (std::abs(det) < 1e-3) return std::nullopt;  // Same line of sight: degenerate.
+    return Eigen::Vector2d((z[i] * c[j] - z[j] * c[i]) / det, (a[i] * z[j] - a[j] * z[i]) / det);
+  };
+  auto residual_sq = [&](const Eigen::Vector2d& m, int i) {
+    const auto& ob = eqs[i].obs;
+    const double r = z[i] - a[i] * m[0] - c[i] * m[1];
+    const double h = -s[i] * (m[1] - m[0] * ob.sensor_y_m) + co[i] * (vy + m[0] * ob.sensor_x_m);
+    const double var = ob.sigma_velocity_mps * ob.sigma_velocity_mps +
+                       h * h * ob.sigma_azimuth_rad * ob.sigma_azimuth_rad;
+    return r * r / var;
+  };
+  auto result = RunMsac<Eigen::Vector2d>(n, 2, threshold_sq, o.msac, fit, residual_sq);
+  if (!result.model) return {};
+  *model_out = *result.model;
+  return result.inliers;
+}
+
+// Without a previous result there is no v_y to subtract: MSAC on the full 3D plane
+// (omega, vx, vy), 3-point samples. Returns the model as (omega, vx, vy).
+std::vector<int> Msac3d(const std::vector<Equation>& eqs, double threshold_sigmas,
+                        const EgoMotionOptions& o, Eigen::Vector3d* model_out) {
+  const int n = static_cast<int>(eqs.size());
+  std::vector<Eigen::Vector3d> g(n);
+  for (int i = 0; i < n; ++i) g[i] = eqs[i].Gradient();
+  const std::vector<double> threshold_sq(n, threshold_sigmas * threshold_sigmas);
+  auto fit = [&](const int* idx, int) -> std::optional<Eigen::Vector3d> {
+    Eigen::Matrix3d a;
+    Eigen::Vector3d b;
+    for (int k = 0; k < 3; ++k) {
+      a.row(k) = g[idx[k]].transpose();
+      b[k] = eqs[idx[k]].obs.velocity_mps;
+    }
+    if (std::abs(a.determinant()) < 1e-3) return std::nullopt;
+    return Eigen::Vector3d(a.partialPivLu().solve(b));
+  };
+  auto residual_sq = [&](const Eigen::Vector3d& m, int i) {
+    const double r = eqs[i].obs.velocity_mps - g[i].dot(m);
+    return r * r / eqs[i].ResidualVariance(m);
+  };
+  MsacOptions msac = o.msac;
+  msac.max_iterations *= 2;  // Larger samples need more draws for the same confidence.
+  auto result = RunMsac<Eigen::Vector3d>(n, 3, threshold_sq, msac, fit, residual_sq);
+  if (!result.model) return {};
+  *model_out = *result.model;
+  return result.inliers;
+}
+
+int CountSensors(const std::vector<Equation>& eqs, const std::vector<int>& idx, int min_each) {
+  std::vector<std::pair<int, int>> counts;
+  for (int i : idx) {
+    const int slot = eqs[i].sensor_slot;
+    auto it = std::find_if(counts.begin(), counts.end(), [&](auto& p) { return p.first == slot; });
+    if (it == counts.end()) counts.push_back({slot, 1}); else ++it->second;
+  }
+  int n = 0;
+  for (auto& p : counts) n += p.second >= min_each ? 1 : 0;
+  return n;
+}
+
+std::vector<int> SelectInliers(const std::vector<Equation>& eqs, const Eigen::Vector3d& x,
+                               double k) {
+  std::vector<int> idx;
+  for (int i = 0; i < static_cast<int>(eqs.size()); ++i) {
+    const double r = eqs[i].obs.velocity_mps - eqs[i].Model(x);
+    if (r * r <= k * k * eqs[i].ResidualVariance(x)) idx.push_back(i);
+  }
+  return idx;
+}
+
+// Weighted least squares with the effective variance of each equation at `x` (the azimuth
+// noise mapped through df/dtheta): a close, cheap approximation of the ODR, used inside the
+// robust loops; the ODR itself runs once on the final inliers. v_y held when one radar.
+bool FitEffectiveVariance(const std::vector<Equation>& eqs, const std::vector<int>& idx,
+                          double fixed_vy, Eigen::Vector3d* x) {
+  const bool fix_vy = CountSensors(eqs, idx, 3) < 2;
+  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  for (int i : idx) {
+    const Eigen::Vector3d g = eqs[i].Gradient();
+    const double w = 1.0 / eqs[i].ResidualVariance(*x);
+    double y = eqs[i].obs.velocity_mps;
+    if (fix_vy) y -= g[2] * fixed_vy;
+    normal.noalias() += w * g * g.transpose();
+    rhs += w * g * y;
+  }
+  if (fix_vy) {
+    const Eigen::Matrix2d n2 = normal.topLeftCorner<2, 2>();
+    if (std::abs(n2.determinant()) < 1e-12) return false;
+    x->head<2>() = n2.ldlt().solve(rhs.head<2>());
+    (*x)[2] = fixed_vy;
+    return x->allFinite();
+  }
+  Eigen::FullPivLU<Eigen::Matrix3d> lu(normal);
+  if (lu.rank() < 3) return false;
+  *x = lu.solve(rhs);
+  return x->allFinite();
+}
+
+OdrResult FitOdr(const std::vector<Equation>& eqs, const std::vector<int>& idx,
+                 const Eigen::Vector3d& start, double fixed_vy, const EgoMotionOptions& o) {
+  std::vector<OdrObservation> obs;
+  obs.reserve(idx.size());
+  for (int i : idx) obs.push_back(eqs[i].obs);
+  OdrOptions odr = o.odr;
+  // One radar measures its own 2D velocity only: close the system with v_y of the prior.
+  if (CountSensors(eqs, idx, 3) < 2) {
+    odr.fix_vy = true;
+    odr.fixed_vy_mps = fixed_vy;
+  }
+  return SolveOdr(obs, start, odr);
+}
+
+}  // namespace
+
+EgoMotion EstimateEgoMotion(const std::vector<ScanInput>& window, Timestamp t_odo,
+                            const MotionPrior* prior, const EgoMotionOptions& options,
+                            std::vector<InlierRef>* inliers) {
+  EgoMotion result;
+  result.t = t_odo;
+  // Step 1.
+  std::vector<Equation> eqs = BuildSystem(window, t_odo, prior, options.time_sync);
+  result.num_detections = static_cast<int>(eqs.size());
+  // Step 2, first stage.
+  if (prior != nullptr && options.gating) eqs = Gate(eqs, t_odo, *prior, options);
+  result.num_gated = static_cast<int>(eqs.size());
+  if (result.num_gated < options.min_detections) {
+    result.termination = EgoMotion::Termination::kTooFewDetections;
+    return result;
+  }
+  // Step 2, second stage.
+  double vy_prior = prior != nullptr ? prior->MotionAt(t_odo)[2] : 0.0;
+  Eigen::Vector2d plane = Eigen::Vector2d::Zero();
+  double k = options.msac_threshold_sigmas;
+  std::vector<int> idx;
+  // Without a prior (first cycle, after a failure) the 3D plane; else the paper's 2D plane.
+  auto consensus = [&](double threshold_sigmas) {
+    if (prior != nullptr) return Msac2d(eqs, vy_prior, threshold_sigmas, options, &plane);
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    std::vector<int> in = Msac3d(eqs, threshold_sigmas, options, &m);
+    if (in.empty()) {  // One radar: the 3D plane is degenerate; no-slip vy = 0 (Kellner 2013).
+      vy_prior = 0.0;
+      return Msac2d(eqs, vy_prior, threshold_sigmas, options, &plane);
+    }
+    plane = m.head<2>();
+    vy_prior = m[2];
+    return in;
+  };
+  if (options.estimate_noise_scale) {
+    // A wide consensus first, then the scatter of the window around it.
+    idx = consensus(options.consensus_threshold_sigmas);
+    if (static_cast<int>(idx.size()) >= options.min_inliers) {
+      Eigen::Vector3d x(plane[0], plane[1], vy_prior);
+      if (FitEffectiveVariance(eqs, idx, vy_prior, &x)) plane = x.head<2>();
+      if (prior == nullptr) vy_prior = x[2];
+      std::vector<double> z;
+      z.reserve(eqs.size());
+      for (const auto& e : eqs) {
+        const double r = e.obs.velocity_mps - e.Model(x);
+        z.push_back(std::abs(r) / std::sqrt(e.ResidualVariance(x)));
+      }
+      // Median over all detections of the window: robust while the static world is the
+      // majority.
+      std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+      result.noise_scale = std::max(0.5, 1.4826 * z[z.size() / 2]);
+      k *= result.noise_scale;
+    }
+    idx = SelectInliers(eqs, Eigen::Vector3d(plane[0], plane[1], vy_prior), k);
+  } else {
+    idx = consensus(k);
+  }
+  const auto enough = [&](const std::vector<int>& v) {
+    return static_cast<int>(v.size()) >= options.min_inliers &&
+           static_cast<double>(v.size()) >= options.min_inlier_ratio * result.num_gated;
+  };
+  if (!enough(idx)) {
+    result.termination = EgoMotion::Termination::kTooFewInliers;
+    result.num_inliers = static_cast<int>(idx.size());
+    return result;
+  }
+  // Re-select the inliers around the current solution until the set is stable: a narrow band
+  // around the (noisy) MSAC hypothesis would otherwise anchor the fit to that hypothesis; each
+  // pass moves the band towards the solution that is centred in its own inliers.
+  Eigen::Vector3d start(plane[0], plane[1], vy_prior);
+  for (int pass = 0; options.refine_inliers && pass < options.max_refine_passes; ++pass) {
+    Eigen::Vector3d x = start;
+    if (!FitEffectiveVariance(eqs, idx, vy_prior, &x)) break;
+    start = x;
+    std::vector<int> refined = SelectInliers(eqs, x, k);
+    if (!enough(refined) || refined == idx) break;
+    idx = std::move(refined);
+  }
+  // Step 3a: ODRc on the final inliers.
+  OdrResult odr = FitOdr(eqs, idx, start, vy_prior, options);
+  result.num_inliers = static_cast<int>(idx.size());
+  result.num_sensors = CountSensors(eqs, idx, 1);
+  if (!odr.converged) {
+    result.termination = EgoMotion::Termination::kNotConverged;
+    return result;
+  }
+  result.motion = odr.motion;
+  // The ODR's covariance treats the inliers as a Gaussian sample; they are a band of +-k sigma,
+  // whose estimate is a skipped mean with the (Gaussian) variance factor P^2 / (P - 2 k phi(k))^2
+  // over the naive one (P = erf(k / sqrt 2), the kept share; Huber 1981, Sec. 4.2).
+  const double kn = options.msac_threshold_sigmas;  // In units of the measured scatter.
+  const double p_kept = std::erf(kn / std::sqrt(2.0));
+  const double psi_slope = p_kept - 2.0 * kn * std::exp(-0.5 * kn * kn) / std::sqrt(2.0 * M_PI);
+  const double factor = psi_slope > 1e-3 ? (p_kept * p_kept) / (psi_slope * psi_slope) : 1e3;
+  result.covariance = odr.covariance * factor;
+  result.termination = EgoMotion::Termination::kConverged;
+  if (inliers != nullptr) {
+    inliers->clear();
+    for (int i : idx) inliers->push_back(eqs[i].ref);
+  }
+  return result;
+}
+
+EgoMotion EstimateEgoMotionNaive(const std::vector<ScanInput>& window, Timestamp t_odo,
+                                 const NaiveEgoMotionOptions& options,
+                                 std::vector<InlierRef>* inliers) {
+  EgoMotion result;
+  result.t = t_odo;
+  std::vector<Equation> eqs = BuildSystem(window, t_odo, nullptr, false);
+  const int n = static_cast<int>(eqs.size());
+  result.num_detections = result.num_gated = n;
+  if (n < options.min_inliers) return result;
+  std::vector<Eigen::Vector3d> g(n);
+  for (int i = 0; i < n; ++i) g[i] = eqs[i].Gradient();
+  const double t2 = options.threshold_mps * options.threshold_mps;
+  // RANSAC: with all weights equal, the truncated cost of MSAC ranks like the inlier count;
+  // a 0/1 residual makes RunMsac exactly RANSAC.
+  const std::vector<double> threshold_sq(n, 0.5);
+  auto fit = [&](const int* idx, int) -> std::optional<Eigen::Vector3d> {
+    Eigen::Matrix3d a;
+    Eigen::Vector3d b;
+    for (int k = 0; k < 3; ++k) {
+      a.row(k) = g[idx[k]].transpose();
+      b[k] = eqs[idx[k]].obs.velocity_mps;
+    }
+    Eigen::FullPivLU<Eigen::Matrix3d> lu(a);
+    if (lu.rank() < 3 || std::abs(lu.determinant()) < 1e-4) return std::nullopt;
+    return Eigen::Vector3d(lu.solve(b));
+  };
+  auto residual_sq = [&](const Eigen::Vector3d& m, int i) {
+    const double r = eqs[i].obs.velocity_mps - g[i].dot(m);
+    return r * r <= t2 ? 0.0 : 1.0;
+  };
+  auto ransac = RunMsac<Eigen::Vector3d>(n, 3, threshold_sq, options.ransac, fit, residual_sq);
+  if (!ransac.model || static_cast<int>(ransac.inliers.size()) < options.min_inliers) {
+    result.termination = EgoMotion::Termination::kTooFewInliers;
+    result.num_inliers = static_cast<int>(ransac.inliers.size());
+    return result;
+  }
+  std::vector<OdrObservation> obs;
+  for (int i : ransac.inliers) obs.push_back(eqs[i].obs);
+  Eigen::Vector3d x;
+  Eigen::Matrix3d cov;
+  result.num_inliers = static_cast<int>(obs.size());
+  result.num_sensors = CountSensors(eqs, ransac.inliers, 1);
+  if (!SolveLeastSquares(obs, &x, &cov)) {
+    result.termination = EgoMotion::Termination::kNotConverged;
+    return result;
+  }
+  result.motion = x;
+  result.covariance = cov;
+  result.termination = EgoMotion::Termination::kConverged;
+  if (inliers != nullptr) {
+    inliers->clear();
+    for (int i : ransac.inliers) inliers->push_back(eqs[i].ref);
+  }
+  return result;
+}
+
+}  // namespace rl::radar

@@ -1,0 +1,216 @@
+#include "localizer/radar/ego_motion_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include <Eigen/Dense>
+
+namespace rl::radar {
+
+Status RadarOdometryOptions::Validate() const {
+  if (!(output_rate_hz > 0.0) || !std::isfinite(output_rate_hz)) {
+    return InvalidArgumentError("RadarOdometryOptions.output_rate_hz must be > 0");
+  }
+  if (!(window_s > 0.0) || !std::isfinite(window_s)) {
+    return InvalidArgumentError("RadarOdometryOptions.window_s must be > 0");
+  }
+  if (regression_cycles < 2) return InvalidArgumentError("RadarOdometryOptions.regression_cycles must be >= 2");
+  if (!(max_longitudinal_jerk_mps3 > 0.0) || !(max_lateral_jerk_mps3 > 0.0) ||
+      !(max_yaw_jerk_radps3 > 0.0)) {
+    return InvalidArgumentError("RadarOdometryOptions.max_*_jerk must be > 0");
+  }
+  if (!(outlier_sigmas > 0.0)) return InvalidArgumentError("RadarOdometryOptions.outlier_sigmas must be > 0");
+  if (!(outlier_margin_mps >= 0.0) || !(outlier_margin_radps >= 0.0)) {
+    return InvalidArgumentError("RadarOdometryOptions.outlier_margin_* must be >= 0");
+  }
+  if (!(max_prediction_s >= 0.0)) return InvalidArgumentError("RadarOdometryOptions.max_prediction_s must be >= 0");
+  if (!(max_rate_extrapolation_s >= 0.0)) {
+    return InvalidArgumentError("RadarOdometryOptions.max_rate_extrapolation_s must be >= 0");
+  }
+  RL_RETURN_IF_ERROR(ego_motion.Validate());
+  return naive.Validate();
+}
+
+RadarOdometry::RadarOdometry(std::vector<RadarSensor> sensors, RadarOdometryOptions options)
+    : sensors_(sensors), nominal_sensors_(std::move(sensors)), options_(std::move(options)) {}
+
+void RadarOdometry::SetSensors(std::vector<RadarSensor> sensors) { sensors_ = std::move(sensors); }
+
+Status RadarOdometry::AddScan(const RadarScan& scan) {
+  const auto it = std::find_if(sensors_.begin(), sensors_.end(),
+                               [&](const RadarSensor& s) { return s.id == scan.sensor; });
+  const std::string where = "scan of sensor " + std::to_string(scan.sensor.value()) + " at t=" +
+                            std::to_string(scan.t.seconds);
+  if (it == sensors_.end()) {
+    ++counts_.unknown_sensor;
+    return NotFoundError(where + ": sensor is not a radar of drive.json; scan skipped");
+  }
+  if (!scan.t.IsFinite()) {
+    ++counts_.time_backwards;
+    return InvalidArgumentError(where + ": time is not finite; scan skipped");
+  }
+  auto& queue = scans_[scan.sensor.value()];
+  if (!queue.empty() && !(scan.t > queue.back().t)) {
+    ++counts_.time_backwards;
+    return InvalidArgumentError(where + ": time not after the previous scan of this sensor (t=" +
+                                std::to_string(queue.back().t.seconds) + "); scan skipped");
+  }
+  RadarScan clean{scan.t, scan.sensor, {}};
+  clean.detections.reserve(scan.detections.size());
+  int bad = 0;
+  for (const auto& d : scan.detections) {
+    if (std::isfinite(d.range_m) && std::isfinite(d.azimuth_rad) && std::isfinite(d.doppler_mps)) {
+      clean.detections.push_back(d);
+    } else {
+      ++bad;
+    }
+  }
+  counts_.non_finite_detections += bad;
+  if (clean.detections.empty()) {
+    ++counts_.empty;
+    return InvalidArgumentError(where + ": no (finite) detections; scan skipped");
+  }
+  queue.push_back(std::move(clean));
+  while (queue.size() > 4) queue.pop_front();
+  ++counts_.scans_accepted;
+  if (bad > 0) {
+    return InvalidArgumentError(where + ": " + std::to_string(bad) +
+                                " detections with non-finite values dropped");
+  }
+  return Status::Ok();
+}
+
+bool RadarOdometry::Regress(Timestamp t, Eigen::Vector3d* value, Eigen::Vector3d* rate,
+                            Eigen::Vector3d* sd) const {
+  const int n = std::min<int>(options_.regression_cycles, static_cast<int>(accepted_.size()));
+  if (n == 0) return false;
+  const size_t first = accepted_.size() - n;
+  if (n == 1) {
+    *value = accepted_.back().motion;
+    rate->setZero();
+    sd->setZero();
+    return true;
+  }
+  // Least-squares line per component over time (constant acceleration).
+  Eigen::MatrixXd a(n, 2);
+  Eigen::MatrixXd b(n, 3);
+  for (int i = 0; i < n; ++i) {
+    a(i, 0) = 1.0;
+    a(i, 1) = accepted_[first + i].t - t;
+    b.row(i) = accepted_[first + i].motion.transpose();
+  }
+  const Eigen::MatrixXd coef = (a.transpose() * a).ldlt().solve(a.transpose() * b);
+  *value = coef.row(0).transpose();
+  *rate = coef.row(1).transpose();
+  const Eigen::MatrixXd res = b - a * coef;
+  const double dof = std::max(1, n - 2);
+  const Eigen::Vector3d scatter = (res.colwise().squaredNorm() / dof).cwiseSqrt().transpose();
+  // Prediction variance of a fitted line at t (offset 0): s^2 (1 + [1 0] (A^T A)^-1 [1 0]^T).
+  const Eigen::Matrix2d inv = (a.transpose() * a).inverse();
+  *sd = scatter * std::sqrt(1.0 + inv(0, 0));
+  return true;
+}
+
+std::optional<MotionPrior> RadarOdometry::Prior(Timestamp t) const {
+  if (accepted_.empty() || t - accepted_.back().t > options_.max_prediction_s + options_.window_s) {
+    return std::nullopt;
+  }
+  MotionPrior prior;
+  Eigen::Vector3d rms;
+  const Timestamp last = accepted_.back().t;
+  prior.t_ref = last;
+  if (!Regress(prior.t_ref, &prior.motion, &prior.rate, &rms)) return std::nullopt;
+  prior.age_s = 0.0;
+  if (t - last > options_.max_rate_extrapolation_s) {
+    // Far from the data: hold the extrapolated motion instead of following a noisy slope.
+    prior.motion = prior.MotionAt(last + options_.max_rate_extrapolation_s);
+    prior.rate.setZero();
+    prior.t_ref = t;
+    prior.age_s = t - last;
+  }
+  return prior;
+}
+
+OdometryCycle RadarOdometry::ComputeCycle(Timestamp t_end) {
+  OdometryCycle cycle;
+  const Timestamp t_odo = t_end - 0.5 * options_.window_s;
+  cycle.t = t_odo;
+  const bool naive = options_.method == RadarOdometryOptions::Method::kNaive;
+  const std::vector<RadarSensor>& models = naive ? nominal_sensors_ : sensors_;
+  // The latest scan of every radar inside (t_end - window, t_end].
+  for (const auto& [id, queue] : scans_) {
+    for (auto it = queue.rbegin(); it != queue.rend(); ++it) {
+      if (it->t > t_end) continue;
+      if (!(it->t > t_end - options_.window_s)) break;
+      const auto s = std::find_if(models.begin(), models.end(),
+                                  [&](const RadarSensor& r) { return r.id.value() == id; });
+      cycle.window.push_back({&*s, &*it});
+      break;
+    }
+  }
+  cycle.num_scans = static_cast<int>(cycle.window.size());
+
+  if (naive) {  // The baseline: the raw estimate is the output.
+    cycle.raw = EstimateEgoMotionNaive(cycle.window, t_odo, options_.naive, &cycle.inliers);
+    cycle.status = cycle.raw.ok() ? OdometryStatus::kOk : OdometryStatus::kFailed;
+    cycle.motion = cycle.raw.motion;
+    cycle.covariance = cycle.raw.covariance;
+    return cycle;
+  }
+
+  const std::optional<MotionPrior> prior = Prior(t_odo);
+  cycle.raw = EstimateEgoMotion(cycle.window, t_odo, prior ? &*prior : nullptr,
+                                options_.ego_motion, &cycle.inliers);
+
+  // Step 4a: compare with the regression over the previous accepted results.
+  Eigen::Vector3d predicted, rate, rms;
+  const bool have_prediction =
+      prior.has_value() &&
+      Regress(std::min(t_odo, accepted_.back().t + options_.max_rate_extrapolation_s), &predicted,
+              &rate, &rms);
+  bool accept = cycle.raw.ok();
+  if (accept && have_prediction) {
+    const auto& o = options_;
+    const double dt = t_odo - accepted_.back().t;
+    const Eigen::Vector3d change = 0.5 * dt * dt *
+        Eigen::Vector3d(o.max_yaw_jerk_radps3, o.max_longitudinal_jerk_mps3, o.max_lateral_jerk_mps3);
+    const Eigen::Vector3d floor(options_.outlier_margin_radps, options_.outlier_margin_mps,
+                                options_.outlier_margin_mps);
+    const Eigen::Vector3d sigma =
+        (rms.cwiseProduct(rms) + cycle.raw.covariance.diagonal().cwiseMax(0.0)).cwiseSqrt();
+    const Eigen::Vector3d bound = change + floor + options_.outlier_sigmas * sigma;
+    const Eigen::Vector3d dev = (cycle.raw.motion - predicted).cwiseAbs();
+    const bool outlier = (dev.array() > bound.array()).any();
+    const bool long_prediction =
+        predicting_since_s_ >= 0.0 && t_odo.seconds - predicting_since_s_ > options_.max_prediction_s;
+    if (outlier && !long_prediction) {
+      accept = false;
+      cycle.raw_rejected = true;
+    }
+    if (outlier && long_prediction) accepted_.clear();  // Re-initialise on the new result.
+  }
+  if (accept) {
+    cycle.status = OdometryStatus::kOk;
+    cycle.motion = cycle.raw.motion;
+    cycle.covariance = cycle.raw.covariance;
+    accepted_.push_back({t_odo, cycle.motion});
+    while (static_cast<int>(accepted_.size()) > options_.regression_cycles) accepted_.pop_front();
+    predicting_since_s_ = -1.0;
+    return cycle;
+  }
+  if (predicting_since_s_ < 0.0) predicting_since_s_ = t_odo.seconds;
+  if (have_prediction && t_odo.seconds - predicting_since_s_ <= options_.max_prediction_s) {
+    cycle.status = OdometryStatus::kPredicted;
+    cycle.motion = predicted;
+    // Uncertainty of an extrapolation grows with the horizon (rates' spread over the window).
+    const double horizon = t_odo - accepted_.back().t;
+    const Eigen::Vector3d sd = rms + horizon * (rms / std::max(1e-3, options_.window_s));
+    cycle.covariance = sd.cwiseProduct(sd).asDiagonal();
+    return cycle;
+  }
+  cycle.status = OdometryStatus::kFailed;
+  return cycle;
+}
+
+}  // namespace rl::radar

@@ -1,0 +1,114 @@
+#pragma once
+
+// The radar odometry as a stream: scans in, one ego-motion per output cycle out (20 Hz by
+// default), with Step 4a of the paper's Sec. III-B: every result is checked against a regression
+// over the previous results; an implausible result (or none) is replaced by the regression's
+// prediction and flagged `predicted`. Steps 1-3a are EstimateEgoMotion (ego_motion.h).
+//
+// Cycle k ends at t_k; its window is (t_k - window_s, t_k], holding the latest scan of every
+// radar, and its result is stamped T_odo = t_k - window_s / 2, the middle of the window, where
+// the time sync of Step 1 moves all scans to.
+
+#include <deque>
+#include <map>
+#include <vector>
+
+#include "common/drive_data.h"
+#include "common/status.h"
+#include "localizer/radar/ego_motion.h"
+
+namespace rl::radar {
+
+struct RadarOdometryOptions {
+  enum class Method { kKellner, kNaive };
+  Method method = Method::kKellner;  // kNaive: the baseline (no sync, gate, ODR, prediction).
+  double output_rate_hz = 20.0;      // The radars' rate in the paper and its output rate.
+  double window_s = 0.1;             // Must exceed the longest scan period (13.5 Hz radars:
+                                     // 74 ms), or a radar drops out of some cycles.
+  EgoMotionOptions ego_motion;
+  NaiveEgoMotionOptions naive;
+  // Step 4a. The regression over the previous accepted results is a constant-acceleration
+  // line; a result is an outlier when it departs from that line by more than a vehicle can
+  // depart from constant acceleration in the elapsed time dt (jerk limits: 0.5 jerk dt^2), plus
+  // a floor, plus this many standard deviations of prediction and result. Jerk rather than
+  // acceleration: with acceleration limits a mover that takes over the scene passes within a
+  // few cycles; a braking car's jerk reaches about 10 m/s^3.
+  int regression_cycles = 10;        // Accepted results in the regression (0.5 s at 20 Hz);
+                                     // also the time sync's rates (Step 1).
+  double max_longitudinal_jerk_mps3 = 10.0;
+  double max_lateral_jerk_mps3 = 5.0;
+  double max_yaw_jerk_radps3 = 3.0;
+  double outlier_sigmas = 5.0;
+  double outlier_margin_mps = 0.15;     // Floor of the velocity bound (noise of one cycle).
+  double outlier_margin_radps = 0.02;   // Floor of the yaw-rate bound (1.1 deg/s).
+  double max_prediction_s = 3.0;     // After this long on predictions alone, the next result is
+                                     // accepted as it is (re-initialisation), or the cycle fails.
+  double max_rate_extrapolation_s = 0.5;  // Predictions extrapolate the regression line this far
+                                          // past the last accepted result, then hold it: a
+                                          // slope from 0.5 s of data is too noisy for longer.
+  Status Validate() const;
+};
+
+struct OdometryCycle {
+  Timestamp t;                       // T_odo.
+  OdometryStatus status = OdometryStatus::kFailed;
+  Eigen::Vector3d motion = Eigen::Vector3d::Zero();  // Output (omega, vx, vy).
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  EgoMotion raw;                     // Steps 1-3a as computed, before Step 4a.
+  bool raw_rejected = false;         // Step 4a rejected a converged raw result.
+  int num_scans = 0;                 // Scans in the window.
+  std::vector<ScanInput> window;     // The window's scans (valid until the next AddScan).
+  std::vector<InlierRef> inliers;    // Detections of the window used by the ODR.
+};
+
+// Statistics of the input checks.
+struct ScanCheckCounts {
+  int scans_accepted = 0;
+  int unknown_sensor = 0;
+  int empty = 0;
+  int time_backwards = 0;
+  int non_finite_detections = 0;
+};
+
+class RadarOdometry {
+ public:
+  RadarOdometry(std::vector<RadarSensor> sensors, RadarOdometryOptions options);
+
+  // Adds one scan. Bad input is reported and skipped, never fatal: a sensor id that is not a
+  // radar of drive.json, an empty scan, a scan time not after the sensor's previous one (the
+  // scan is skipped) and non-finite values (those detections are dropped, the rest is kept)
+  // return a non-OK Status that says which.
+  Status AddScan(const RadarScan& scan);
+
+  // Computes the cycle that ends at t_end (call with increasing t_end, after adding every scan
+  // up to t_end). The first cycle time is FirstCycleEnd() and then every 1/output_rate_hz.
+  OdometryCycle ComputeCycle(Timestamp t_end);
+
+  const std::vector<RadarSensor>& sensors() const { return sensors_; }
+  // Replaces the mounting and scale factors (Step 3b); ids must match.
+  void SetSensors(std::vector<RadarSensor> sensors);
+  const ScanCheckCounts& check_counts() const { return counts_; }
+
+ private:
+  struct Accepted {
+    Timestamp t;
+    Eigen::Vector3d motion;
+  };
+  std::optional<MotionPrior> Prior(Timestamp t) const;
+  // Regression (linear in time) over the accepted results, evaluated at t; also returns the
+  // rates and the rms residual of the fit.
+  // `sd` is the standard deviation of the regression's value at t (residual scatter and the
+  // uncertainty of the line's level and slope).
+  bool Regress(Timestamp t, Eigen::Vector3d* value, Eigen::Vector3d* rate,
+               Eigen::Vector3d* sd) const;
+
+  std::vector<RadarSensor> sensors_;
+  std::vector<RadarSensor> nominal_sensors_;  // For the naive baseline: no calibration.
+  RadarOdometryOptions options_;
+  std::map<int, std::deque<RadarScan>> scans_;  // Per sensor id, the latest few.
+  std::deque<Accepted> accepted_;
+  double predicting_since_s_ = -1.0;  // T_odo of the first predicted cycle in a row, or -1.
+  ScanCheckCounts counts_;
+};
+
+}  // namespace rl::radar

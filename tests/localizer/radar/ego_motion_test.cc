@@ -1,0 +1,280 @@
+// Radar odometry (Sec. III-B, Steps 1-4a) on synthetic scenes with known ego-motion.
+
+#include "localizer/radar/ego_motion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+
+#include <gtest/gtest.h>
+
+#include "localizer/radar/ego_motion_tracker.h"
+#include "tests/helpers/radar_scene.h"
+
+namespace rl::radar {
+namespace {
+
+using testing::CycleOutcome;
+using testing::MakeSyntheticDrive;
+using testing::RadarSceneOptions;
+using testing::SceneMotion;
+using testing::StandardCarRadars;
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+struct Errors {
+  double vx = 0, vy = 0, yaw = 0;  // Median absolute errors over the cycles.
+  int failed = 0, predicted = 0, cycles = 0;
+};
+
+Errors Evaluate(const std::vector<CycleOutcome>& cycles, int skip_first = 2) {
+  Errors e;
+  std::vector<double> ex, ey, ew;
+  for (size_t i = skip_first; i < cycles.size(); ++i) {
+    const auto& c = cycles[i];
+    ++e.cycles;
+    if (c.status == OdometryStatus::kFailed) { ++e.failed; continue; }
+    if (c.status == OdometryStatus::kPredicted) ++e.predicted;
+    ex.push_back(std::abs(c.motion[1] - c.truth[1]));
+    ey.push_back(std::abs(c.motion[2] - c.truth[2]));
+    ew.push_back(std::abs(c.motion[0] - c.truth[0]));
+  }
+  e.vx = Median(ex);
+  e.vy = Median(ey);
+  e.yaw = Median(ew);
+  return e;
+}
+
+// Every combination of noise level, outlier ratio and number of radars (1..6).
+class EgoMotionScenes : public ::testing::TestWithParam<std::tuple<double, double, int>> {};
+
+TEST_P(EgoMotionScenes, RecoversKnownMotion) {
+  const auto [noise_scale, outlier_ratio, num_radars] = GetParam();
+  const auto sensors = StandardCarRadars(num_radars);
+  SceneMotion motion;
+  // One radar sees only its own 2D velocity: the no-slip rear axle (vy = 0) closes the system.
+  motion.motion0 = Eigen::Vector3d(0.15, 12.0, num_radars == 1 ? 0.0 : 0.2);
+  RadarSceneOptions scene;
+  scene.doppler_noise_mps = 0.03 * noise_scale;
+  scene.azimuth_noise_rad = 0.0087 * noise_scale;
+  scene.outlier_ratio = outlier_ratio;
+  scene.seed = 7 + num_radars;
+  auto drive = MakeSyntheticDrive(sensors, sensors, motion, scene, 0.0, 1.5);
+  RadarOdometryOptions options;
+  const Errors e = Evaluate(RunOdometry(drive, options, sensors));
+  SCOPED_TRACE(::testing::Message() << "noise x" << noise_scale << " outliers " << outlier_ratio
+                                    << " radars " << num_radars);
+  EXPECT_EQ(e.failed, 0);
+  EXPECT_GT(e.cycles, 20);
+  // Tolerances: 1-sigma level of a cycle's estimate, with room for the noise scale.
+  const double scale = std::max(0.05, noise_scale);
+  EXPECT_LT(e.vx, 0.03 * scale + 1e-6);
+  EXPECT_LT(e.yaw, 0.008 * scale + 1e-6);
+  if (num_radars > 1) {
+    EXPECT_LT(e.vy, 0.05 * scale + 1e-6);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(NoiseOutliersSensors, EgoMotionScenes,
+                         ::testing::Combine(::testing::Values(0.0, 1.0, 3.0),
+                                            ::testing::Values(0.0, 0.2, 0.4),
+                                            ::testing::Values(1, 2, 3, 4, 5, 6)));
+
+TEST(EgoMotion, DroppedSensorKeepsCyclesValid) {
+  const auto sensors = StandardCarRadars(4);
+  SceneMotion motion;
+  motion.motion0 = Eigen::Vector3d(-0.1, 8.0, 0.1);
+  RadarSceneOptions scene;
+  scene.outlier_ratio = 0.1;
+  auto drive = MakeSyntheticDrive(sensors, sensors, motion, scene, 0.0, 2.0);
+  // Radar 2 dies at t = 1 s.
+  drive.scans.erase(std::remove_if(drive.scans.begin(), drive.scans.end(),
+                                   [](const RadarScan& s) {
+                                     return s.sensor == SensorId(2) && s.t.seconds > 1.0;
+                                   }),
+                    drive.scans.end());
+  const auto cycles = RunOdometry(drive, RadarOdometryOptions{}, sensors);
+  const Errors e = Evaluate(cycles);
+  EXPECT_EQ(e.failed, 0);
+  EXPECT_LT(e.vx, 0.03);
+  EXPECT_LT(e.yaw, 0.005);
+  EXPECT_EQ(cycles.back().num_scans, 3);
+}
+
+TEST(EgoMotion, TimeSyncImprovesUnsynchronisedRadarsUnderYawAcceleration) {
+  const auto sensors = StandardCarRadars(6);
+  SceneMotion motion;
+  motion.motion0 = Eigen::Vector3d(-0.3, 8.0, 0.0);
+  motion.rate = Eigen::Vector3d(0.6, 3.0, 0.0);  // Turning in, accelerating.
+  RadarSceneOptions scene;
+  scene.doppler_noise_mps = 0.005;
+  scene.azimuth_noise_rad = 0.001;
+  auto drive = MakeSyntheticDrive(sensors, sensors, motion, scene, 0.0, 1.5);
+  RadarOdometryOptions with_sync, without_sync;
+  without_sync.ego_motion.time_sync = false;
+  const Errors a = Evaluate(RunOdometry(drive, with_sync, sensors), 4);
+  const Errors b = Evaluate(RunOdometry(drive, without_sync, sensors), 4);
+  EXPECT_EQ(a.failed, 0);
+  EXPECT_LT(a.yaw, 0.5 * b.yaw);
+  EXPECT_LT(a.vx, 0.5 * b.vx);
+  EXPECT_LT(a.vx, 0.02);
+}
+
+TEST(EgoMotion, ThresholdKeepsSeventyPercentOfStaticDetections) {
+  // With the scene's noise equal to the sigmas of the sensor model, the MSAC threshold
+  // (1.04 sigma) keeps erf(1.04 / sqrt 2) = 70 % of the static detections (paper: 60-80 %).
+  const auto sensors = StandardCarRadars(6);
+  SceneMotion motion;
+  motion.motion0 = Eigen::Vector3d(0.2, 10.0, 0.1);
+  RadarSceneOptions scene;
+  scene.detections_per_scan = 200;
+  auto drive = MakeSyntheticDrive(sensors, sensors, motion, scene, 0.0, 1.0);
+  const auto cycles = RunOdometry(drive, RadarOdometryOptions{}, sensors);
+  double kept = 0.0, total = 0.0;
+  for (const auto& c : cycles) {
+    if (!c.raw.ok()) continue;
+    kept += c.raw.num_inliers;
+    total += c.raw.num_detections;
+  }
+  ASSERT_GT(total, 0.0);
+  const double fraction = kept / total;
+  EXPECT_GT(fraction, 0.6);
+  EXPECT_LT(fraction, 0.8);
+}
+
+TEST(EgoMotion, PredictsThroughWindowsDominatedByAMover) {
+  // A tractor-trailer crossing in front: for 0.4 s most detections share one velocity.
+  const auto sensors = StandardCarRadars(4);
+  SceneMotion motion;
+  motion.motion0 = Eigen::Vector3d(0.05, 6.0, 0.0);
+  RadarSceneOptions scene;
+  auto drive = MakeSyntheticDrive(sensors, sensors, motion, scene, 0.0, 3.0);
+  for (auto& s : drive.scans) {
+    if (s.t.seconds < 1.5 || s.t.seconds > 1.9) continue;
+    for (size_t i = 0; i < s.detections.size(); ++i) {
+      if (i % 10 == 0) continue;  // 90 % on the mover: -u . (v_s - v_mover), v_mover = (1.2, 0)
+      const auto* sensor = &sensors[0];  // in the vehicle frame: close to the ego-motion, so
+      for (const auto& r : sensors) {    // it passes the gate and wins the consensus.
+        if (r.id == s.sensor) sensor = &r;
+      }
+      const double theta = sensor->yaw_rad + s.detections[i].azimuth_rad;
+      s.detections[i].doppler_mps += 1.2 * std::cos(theta);
+    }
+  }
+  const auto cycles = RunOdometry(drive, RadarOdometryOptions{}, sensors);
+  int predicted = 0;
+  for (const auto& c : cycles) {
+    EXPECT_NE(c.status, OdometryStatus::kFailed) << "t=" << c.t_s;
+    EXPECT_NEAR(c.motion[1], c.truth[1], 0.3) << "t=" << c.t_s;
+    EXPECT_NEAR(c.motion[0], c.truth[0], 0.05) << "t=" << c.t_s;
+    if (c.status == OdometryStatus::kPredicted) ++predicted;
+  }
+  EXPECT_GT(predicted, 0);
+}
+
+TEST(EgoMotion, BadInputIsReportedAndSkipped) {
+  const auto sensors = StandardCarRadars(2);
+  RadarOdometry odometry(sensors, RadarOdometryOptions{});
+  SceneMotion motion;
+  RadarSceneOptions scene;
+  RadarScan good = testing::MakeScan(sensors[0], 1.0, motion, scene, 1);
+  EXPECT_TRUE(odometry.AddScan(good).ok());
+  RadarScan unknown = good;
+  unknown.sensor = SensorId(99);
+  unknown.t = Timestamp(1.01);
+  EXPECT_EQ(odometry.AddScan(unknown).code(), Status::Code::kNotFound);
+  RadarScan backwards = good;
+  backwards.t = Timestamp(0.5);
+  EXPECT_FALSE(odometry.AddScan(backwards).ok());
+  RadarScan empty{Timestamp(1.02), sensors[1].id, {}};
+  EXPECT_FALSE(odometry.AddScan(empty).ok());
+  RadarScan with_nan = testing::MakeScan(sensors[1], 1.03, motion, scene, 2);
+  with_nan.detections[0].doppler_mps = std::nan("");
+  with_nan.detections[1].azimuth_rad = INFINITY;
+  const Status s = odometry.AddScan(with_nan);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("2 detections"), std::string::npos) << s.message();
+  RadarScan nan_time = good;
+  nan_time.t = Timestamp(std::nan(""));
+  EXPECT_FALSE(odometry.AddScan(nan_time).ok());
+  EXPECT_EQ(odometry.check_counts().unknown_sensor, 1);
+  EXPECT_EQ(odometry.check_counts().empty, 1);
+  EXPECT_EQ(odometry.check_counts().non_finite_detections, 2);
+  // The remaining input still gives a result.
+  const OdometryCycle c = odometry.ComputeCycle(Timestamp(1.05));
+  EXPECT_EQ(c.num_scans, 2);
+  EXPECT_EQ(c.status, OdometryStatus::kOk);
+  EXPECT_NEAR(c.motion[1], motion.motion0[1], 0.1);
+  // No scans at all: a failed cycle, no crash.
+  const OdometryCycle none = odometry.ComputeCycle(Timestamp(10.0));
+  EXPECT_EQ(none.num_scans, 0);
+}
+
+TEST(EgoMotion, EmptyWindowFailsWithoutHistory) {
+  RadarOdometry odometry(StandardCarRadars(3), RadarOdometryOptions{});
+  const OdometryCycle c = odometry.ComputeCycle(Timestamp(1.0));
+  EXPECT_EQ(c.status, OdometryStatus::kFailed);
+  EXPECT_EQ(c.raw.termination, EgoMotion::Termination::kTooFewDetections);
+}
+
+TEST(EgoMotion, NaiveBaselineWorksOnCleanScenesAndIsWorseWithAzimuthNoise) {
+  const auto sensors = StandardCarRadars(4);
+  SceneMotion motion;
+  motion.motion0 = Eigen::Vector3d(0.1, 12.0, 0.0);
+  motion.rate = Eigen::Vector3d(0.3, 2.0, 0.0);
+  RadarSceneOptions scene;
+  scene.outlier_ratio = 0.2;
+  auto drive = MakeSyntheticDrive(sensors, sensors, motion, scene, 0.0, 1.5);
+  RadarOdometryOptions naive;
+  naive.method = RadarOdometryOptions::Method::kNaive;
+  const Errors n = Evaluate(RunOdometry(drive, naive, sensors));
+  const Errors k = Evaluate(RunOdometry(drive, RadarOdometryOptions{}, sensors));
+  EXPECT_EQ(n.failed, 0);
+  EXPECT_LT(n.vx, 0.15);
+  EXPECT_LT(k.vx, n.vx);
+  EXPECT_LT(k.yaw, n.yaw);
+}
+
+TEST(EgoMotion, OptionsValidateRejectsBadValues) {
+  EXPECT_TRUE(EgoMotionOptions{}.Validate().ok());
+  EXPECT_TRUE(RadarOdometryOptions{}.Validate().ok());
+  EgoMotionOptions o;
+  o.msac_threshold_sigmas = 0.0;
+  EXPECT_FALSE(o.Validate().ok());
+  o = EgoMotionOptions{};
+  o.min_inliers = 2;
+  EXPECT_FALSE(o.Validate().ok());
+  RadarOdometryOptions r;
+  r.output_rate_hz = -1.0;
+  EXPECT_FALSE(r.Validate().ok());
+  r = RadarOdometryOptions{};
+  r.window_s = std::nan("");
+  EXPECT_FALSE(r.Validate().ok());
+}
+
+TEST(EgoMotion, SensorsFromDriveTakeMountingAndSigmas) {
+  DriveInfo drive;
+  SensorInfo radar;
+  radar.id = SensorId(3);
+  radar.type = SensorType::kRadar;
+  radar.T_vehicle_sensor = SE2(3.5, -0.8, -1.2);
+  radar.sigma_doppler_mps = 0.05;
+  SensorInfo wheel;
+  wheel.id = SensorId(40);
+  wheel.type = SensorType::kWheel;
+  drive.sensors = {radar, wheel};
+  const auto sensors = RadarSensorsFromDrive(drive);
+  ASSERT_EQ(sensors.size(), 1u);
+  EXPECT_EQ(sensors[0].id, SensorId(3));
+  EXPECT_DOUBLE_EQ(sensors[0].x_m, 3.5);
+  EXPECT_DOUBLE_EQ(sensors[0].yaw_rad, -1.2);
+  EXPECT_DOUBLE_EQ(sensors[0].sigma_doppler_mps, 0.05);
+  EXPECT_DOUBLE_EQ(sensors[0].sigma_azimuth_rad, 0.0087);
+}
+
+}  // namespace
+}  // namespace rl::radar
