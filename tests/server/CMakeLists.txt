@@ -7,3 +7,11 @@ rl_add_test(server_http_test SOURCES http_server_test.cc tile_changes_http_test.
             LIBS rl_server_test_helpers)
 rl_add_test(server_process_test SOURCES mapserver_process_test.cc LIBS rl_server_test_helpers)
 add_dependencies(server_process_test mapserver)
+# Fleet endpoints: observation upload, review API, the web page, a mapserver killed during ingest.
+rl_add_test(server_observations_test SOURCES observations_test.cc
+            LIBS rl_fleet_test_helpers rl_mapdb_test_helpers)
+rl_add_test(server_review_test SOURCES review_test.cc
+            LIBS rl_fleet_test_helpers rl_mapdb_test_helpers)
+rl_add_test(server_kill_ingest_test SOURCES kill_ingest_test.cc
+            LIBS rl_fleet_test_helpers rl_server_test_helpers rl_mapdb_test_helpers SQLite::SQLite3)
+add_dependencies(server_kill_ingest_test mapserver)
