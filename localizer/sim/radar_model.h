@@ -24,7 +24,7 @@
 namespace rl::sim {
 
 struct RadarModelOptions {
-  double fan_step_rad = 0.0087;    // Ray spacing over the FoV for extended surfaces (0.5 deg).
+  double fan_step_rad = 0.006;     // Ray spacing over the FoV for extended surfaces (0.34 deg).
   // Surface hit: p = surface_p * reflectivity * (grazing + (1 - grazing) * cos^k) * f(range).
   double surface_p = 1.0;
   double surface_grazing = 0.15;
@@ -33,10 +33,10 @@ struct RadarModelOptions {
   // Antenna pattern: every detection probability is scaled by exp(-az^2 / (2 sigma^2)), which
   // gives the real sensors' azimuth histogram (peaked at the boresight, few beyond +-50 deg).
   double beam_sigma_rad = 0.5;
-  double pole_max_detections = 3;  // Per scan and object; each with p = point_p * f(r).
-  double pole_p = 0.8;
-  double tree_max_detections = 4;
-  double tree_p = 0.6;
+  double pole_max_detections = 4;  // Per scan and object; each with p = point_p * f(r).
+  double pole_p = 0.9;
+  double tree_max_detections = 5;
+  double tree_p = 0.7;
   double corner_max_detections = 2;
   double corner_p = 0.8;
   double scatterer_p = 0.9;

@@ -225,7 +225,7 @@ void AddRoadsideObjects(const CityWorldOptions& options, World* world) {
            [&](const Eigen::Vector2d& c, const Eigen::Vector2d& t, double) {
              const Eigen::Vector2d n(-t.y(), t.x());
              world->scatterers.push_back({c + (kerb + rng.Normal(0.0, 0.4)) * n + rng.Normal(0.0, 0.8) * t,
-                                          rng.Uniform(0.3, 1.0)});
+                                          rng.Uniform(0.2, 0.7)});
              // A second row on the pavement side: bicycle stands, bins, hedges, front gardens.
              world->scatterers.push_back({c + (kerb + side * rng.Uniform(1.5, 4.0)) * n + rng.Normal(0.0, 0.8) * t,
                                           rng.Uniform(0.3, 1.0)});

@@ -24,7 +24,7 @@ namespace rl::sim {
 
 struct CityWorldOptions {
   double parked_car_occupancy = 0.55;  // Share of kerb slots with a parked car.
-  double scatterer_spacing_m = 1.5;    // Roadside scatterers (kerb, bushes, bicycles).
+  double scatterer_spacing_m = 3.0;    // Roadside scatterers (kerb, bushes, bicycles).
   uint64_t seed = 1;                   // Parked cars and scatterers are drawn per seed.
 };
 
