@@ -210,6 +210,7 @@ StatusOr<std::unique_ptr<ObservationStore>> ObservationStore::Open(const std::st
   // FULL: a commit is fsynced before it returns, so an acknowledged batch survives power loss.
   RL_RETURN_IF_ERROR(c->Exec("PRAGMA synchronous = FULL"));
   RL_RETURN_IF_ERROR(sqlite::Migrate(c.get()).WithContext("migrating '" + path + "'"));
+  c->ResetAll();
   return std::unique_ptr<ObservationStore>(new ObservationStore(path, std::move(c)));
 }
 

@@ -233,6 +233,10 @@ Status Migrate(Connection* c) {
       "CREATE TABLE IF NOT EXISTS schema_version (version INTEGER PRIMARY KEY, "
       "applied_unix_s REAL NOT NULL, summary TEXT NOT NULL)"));
   RL_ASSIGN_OR_RETURN(const int current, ReadSchemaVersion(c));
+  // The version queries stopped on their row; left so, they would pin this connection's read
+  // snapshot, and its next BEGIN IMMEDIATE after another connection's commit fails at once
+  // with SQLITE_BUSY (snapshot too old) instead of waiting.
+  c->ResetAll();
   if (current > LatestSchemaVersion()) {
     return FailedPreconditionError("map database '" + c->path() + "' has schema version " +
                                    std::to_string(current) + ", newer than this program's " +

@@ -13,7 +13,7 @@ endfunction()
 
 add_subdirectory(helpers)
 add_subdirectory(common)
-foreach(dir mapdb server localizer)
+foreach(dir mapdb server localizer web)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
