@@ -36,5 +36,6 @@ add_executable(mapctl
   tools/cmd_stats.cc
   tools/cmd_migrate.cc
   tools/cmd_bench_scale.cc
+  tools/cmd_merge.cc
 )
 target_link_libraries(mapctl PRIVATE rl_mapdb)

@@ -23,6 +23,7 @@ int RunExportCommand(int argc, const char* const* argv);
 int RunStatsCommand(int argc, const char* const* argv);
 int RunMigrateCommand(int argc, const char* const* argv);
 int RunBenchScaleCommand(int argc, const char* const* argv);
+int RunMergeCommand(int argc, const char* const* argv);
 
 // Parses the flags of a subcommand: false when the command should not run, with *exit_code set
 // (0 after --help, 2 after a bad flag; both print the usage).

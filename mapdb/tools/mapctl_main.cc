@@ -16,6 +16,7 @@ const std::vector<Command>& Commands() {
       {"migrate", "create a map or bring it to the current schema version", RunMigrateCommand},
       {"bench-scale", "import and query synthetic maps of growing size; print a table",
        RunBenchScaleCommand},
+      {"merge", "merge stored fleet observations into change proposals", RunMergeCommand},
   };
   return kCommands;
 }

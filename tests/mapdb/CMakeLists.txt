@@ -8,3 +8,4 @@ rl_add_test(mapdb_mapctl_test SOURCES mapctl_test.cc LIBS rl_test_helpers)
 add_dependencies(mapdb_mapctl_test mapctl)
 rl_add_test(mapdb_merge_test SOURCES merge_test.cc
             LIBS rl_fleet_test_helpers rl_mapdb_test_helpers)
+add_dependencies(mapdb_merge_test mapctl)

@@ -1,6 +1,7 @@
 // The fleet merge: its estimators on known inputs, and the engine over a real SQLite map.
 #include "mapdb/merge.h"
 
+#include <cstdio>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 #include "mapdb/review_store.h"
 #include "tests/helpers/fleet_harness.h"
 #include "tests/helpers/mapdb_fixtures.h"
+#include "tests/helpers/test_paths.h"
 
 namespace rl::mapdb {
 namespace {
@@ -324,6 +326,42 @@ TEST_F(MergeEngineTest, RevertRestoresTheEarlierRevision) {
   EXPECT_EQ(audit->entries(0).decision().verdict(), proto::v1::VERDICT_REVERT);
   EXPECT_EQ(audit->entries(1).decision().operator_(), "alice");
   EXPECT_FALSE(review_->Revert(Revision(r->new_revision()), "bob", "", kT0).ok());
+}
+
+}  // namespace
+}  // namespace rl::mapdb
+
+namespace rl::mapdb {
+namespace {
+
+TEST(MapctlMerge, MergesStoredBatchesAndPrintsTheReport) {
+  std::vector<Landmark> landmarks = {testing::MakePoint("test:pole/0", LandmarkClass::kPole,
+                                                        kCentre.lat_deg, kCentre.lon_deg)};
+  StatusOr<testing::FleetMap> map = testing::MakeFleetMap(landmarks);
+  ASSERT_TRUE(map.ok()) << map.status().ToString();
+  for (int d = 0; d < 3; ++d) {
+    auto b = MakeBatch("b" + std::to_string(d), "drive-" + std::to_string(d), "car", 3600.0 * d);
+    AddCandidate(&b, "c", proto::v1::LANDMARK_CLASS_TREE, Offset(kCentre, 8, 8), 0.1, kT0);
+    ASSERT_TRUE(map->fleet->Ingest(b, "car", kT0).ok());
+  }
+  const std::string path = map->path;
+  map->fleet.reset();
+  map->store.reset();
+  const std::string command = testing::BinaryDir() + "/bin/mapctl merge --db " + path + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string out;
+  char buffer[256];
+  while (fgets(buffer, sizeof(buffer), pipe) != nullptr) out += buffer;
+  EXPECT_EQ(pclose(pipe), 0) << out;
+  EXPECT_NE(out.find("batches merged        3"), std::string::npos) << out;
+  EXPECT_NE(out.find("proposals created     1"), std::string::npos) << out;
+  // A second run finds nothing new.
+  pipe = popen(command.c_str(), "r");
+  out.clear();
+  while (fgets(buffer, sizeof(buffer), pipe) != nullptr) out += buffer;
+  EXPECT_EQ(pclose(pipe), 0);
+  EXPECT_NE(out.find("batches merged        0"), std::string::npos) << out;
 }
 
 }  // namespace
