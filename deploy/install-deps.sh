@@ -13,6 +13,7 @@ PACKAGES=(
   gdal-bin python3 python3-numpy python3-scipy python3-sklearn
   wrk nginx-light curl
   chromium
+  librsvg2-bin
 )
 export DEBIAN_FRONTEND=noninteractive
 echo "[install-deps] apt-get update"

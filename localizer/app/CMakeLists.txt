@@ -14,3 +14,5 @@ endfunction()
 
 # Subcommands (one line each):
 rl_localizer_command(validate-drive cmd_validate_drive.cc rl_io)
+rl_localizer_command(features cmd_features.cc rl_radar rl_eval rl_io)
+rl_localizer_command(eval-features cmd_eval_features.cc rl_eval rl_io)

@@ -147,6 +147,10 @@ AggregatedWindow AggregateWindow(const std::vector<RadarScan>& scans, const Driv
     const double sigma_azimuth = sensor->sigma_azimuth_rad.value_or(options.default_sigma_azimuth_rad);
     const double sigma_doppler = sensor->sigma_doppler_mps.value_or(options.default_sigma_doppler_mps);
     const SE2& T_vehicle_sensor = sensor->T_vehicle_sensor;
+    RadarScaleFactors scale;
+    for (const RadarScaleFactors& f : options.scale_factors) {
+      if (f.sensor == scan.sensor) scale = f;
+    }
 
     // Sensor velocity at the scan time, in the sensor frame: v + omega x r_mount, rotated.
     const Twist w = motion.At(scan.t);
@@ -163,11 +167,14 @@ AggregatedWindow AggregateWindow(const std::vector<RadarScan>& scans, const Driv
         ++window.num_too_close;
         continue;
       }
-      const double c = std::cos(d.azimuth_rad), s = std::sin(d.azimuth_rad);
+      const double azimuth = scale.alpha_azimuth * d.azimuth_rad;
+      const double doppler = scale.alpha_doppler * d.doppler_mps;
+      const double c = std::cos(azimuth), s = std::sin(azimuth);
       AggregatedPoint p;
       p.sensor = scan.sensor;
       p.t = scan.t;
       p.range_m = d.range_m;
+      if (d.rcs_dbsm) p.rcs_dbsm = *d.rcs_dbsm;
       p.p_in_vehicle = T_end_sensor * Eigen::Vector2d(d.range_m * c, d.range_m * s);
       // Doppler test: the static-world prediction (drive-log spec) and its uncertainty.
       const double predicted = -(v_sensor.x() * c + v_sensor.y() * s);
@@ -175,7 +182,7 @@ AggregatedWindow AggregateWindow(const std::vector<RadarScan>& scans, const Driv
       const double sigma = std::sqrt(sigma_doppler * sigma_doppler +
                                      std::pow(sigma_azimuth * slope, 2) +
                                      options.ego_doppler_sigma_mps * options.ego_doppler_sigma_mps);
-      p.doppler_residual_mps = d.doppler_mps - predicted;
+      p.doppler_residual_mps = doppler - predicted;
       p.doppler_threshold_mps = options.doppler_k_sigma * sigma;
       p.is_static = std::abs(p.doppler_residual_mps) <= p.doppler_threshold_mps;
       // Expected scatter of a static point target: range, azimuth, and compensation error.

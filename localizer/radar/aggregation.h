@@ -11,6 +11,7 @@
 // takes it to the vehicle frame at its scan time, and the integrated twist between the scan time
 // and the window end takes it to the vehicle frame at the window end.
 
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -55,6 +56,14 @@ class MotionStream {
   std::vector<OdometrySample> samples_;
 };
 
+// Per-radar scale factors of a calibration (paper Sec. III-B): the vehicle-frame azimuth is
+// yaw + alpha_azimuth * azimuth and the Doppler is alpha_doppler * doppler.
+struct RadarScaleFactors {
+  SensorId sensor;
+  double alpha_doppler = 1.0;
+  double alpha_azimuth = 1.0;
+};
+
 struct AggregationOptions {
   // Aggregation window length (s). The paper uses 400 ms: long enough for 5-8 scans per radar,
   // short enough that odometry drift over the window stays at centimetres.
@@ -81,6 +90,8 @@ struct AggregationOptions {
   double min_range_m = 1.0;
   // Scans outside the motion stream by more than this (s) are not used.
   double motion_tolerance_s = 0.1;
+  // Scale factors of calibrated radars (the mountings come with DriveInfo); others use 1.
+  std::vector<RadarScaleFactors> scale_factors;
   // Sensor sigmas used when drive.json does not give them.
   double default_sigma_range_m = 0.15;
   double default_sigma_azimuth_rad = 0.01;
@@ -95,6 +106,7 @@ struct AggregatedPoint {
   SensorId sensor;
   Timestamp t;                      // Scan time.
   double range_m = 0.0;
+  double rcs_dbsm = std::numeric_limits<double>::quiet_NaN();  // NaN when radar.csv has none.
   double doppler_residual_mps = 0.0;   // doppler - predicted for a static target.
   double doppler_threshold_mps = 0.0;  // The test's bound for this detection.
   // Expected 1-sigma position scatter (m) of a static point target: range and azimuth noise at

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <unordered_map>
 
@@ -115,6 +116,31 @@ class PointGrid {
   std::unordered_map<int64_t, std::vector<int>> cells_;
 };
 
+// Whether the members' mean RCS (where known) reaches `bound_dbsm`.
+bool StrongEnough(const std::vector<int>& members, const std::vector<double>& rcs_dbsm, double bound_dbsm) {
+  double sum = 0.0;
+  int n = 0;
+  for (int i : members) {
+    if (std::isnan(rcs_dbsm[i])) continue;
+    sum += rcs_dbsm[i];
+    ++n;
+  }
+  return n == 0 || sum / n >= bound_dbsm;
+}
+
+// The q-quantile of the known RCS values; -inf when there are none or q <= 0.
+double RcsQuantile(const std::vector<double>* rcs_dbsm, double q) {
+  if (rcs_dbsm == nullptr || q <= 0.0) return -std::numeric_limits<double>::infinity();
+  std::vector<double> known;
+  for (double v : *rcs_dbsm) {
+    if (!std::isnan(v)) known.push_back(v);
+  }
+  if (known.empty()) return -std::numeric_limits<double>::infinity();
+  const size_t k = std::min(known.size() - 1, static_cast<size_t>(q * known.size()));
+  std::nth_element(known.begin(), known.begin() + k, known.end());
+  return known[k];
+}
+
 RadarFeature MakePointFeature(const ClusterStats& s, std::vector<int> members,
                               const PointFeatureOptions& options) {
   RadarFeature f;
@@ -169,6 +195,9 @@ Status PointFeatureOptions::Validate() const {
     return InvalidArgumentError("reachability_trim_factor must be >= 1");
   }
   if (min_points < 2) return InvalidArgumentError("point feature min_points must be >= 2");
+  if (!(min_rcs_quantile >= 0.0 && min_rcs_quantile < 1.0)) {
+    return InvalidArgumentError("point feature min_rcs_quantile must be in [0, 1)");
+  }
   if (isolation_radius_m < 0.0 || max_isolation_share < 0.0) {
     return InvalidArgumentError("point feature isolation_radius_m and max_isolation_share must be >= 0");
   }
@@ -188,9 +217,10 @@ Status FeatureOptions::Validate() const {
 
 FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
                                   const std::vector<double>& position_sigma_m,
-                                  const FeatureOptions& options) {
+                                  const FeatureOptions& options, const std::vector<double>* rcs_dbsm) {
   RL_CHECK(options.Validate().ok());
   RL_CHECK(positions.size() == position_sigma_m.size());
+  RL_CHECK(rcs_dbsm == nullptr || rcs_dbsm->size() == positions.size());
   FeatureExtraction out;
   out.num_input_points = static_cast<int>(positions.size());
   if (positions.empty()) return out;
@@ -210,6 +240,7 @@ FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
   std::vector<char> used(positions.size(), 0);
   std::vector<char> in_cluster(positions.size(), 0);
   const PointGrid grid(positions, 1.0);
+  const double rcs_bound_dbsm = RcsQuantile(rcs_dbsm, options.points.min_rcs_quantile);
   for (const XiCluster& c : by_size) {
     bool free = true;
     for (int k = c.start; k <= c.end && free; ++k) free = !used[optics.ordering[k]];
@@ -218,6 +249,7 @@ FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
     if (static_cast<int>(members.size()) < options.points.min_points) continue;
     const ClusterStats stats = Stats(positions, position_sigma_m, members);
     if (!IsPoleLike(stats, static_cast<int>(members.size()), options.points)) continue;
+    if (rcs_dbsm != nullptr && !StrongEnough(members, *rcs_dbsm, rcs_bound_dbsm)) continue;
     // Isolation: few other points in a ring around the cluster.
     for (int i : members) in_cluster[i] = 1;
     const double cluster_radius = 3.0 * stats.expected_sigma_m + options.points.max_object_radius_m;
@@ -262,10 +294,14 @@ FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
 FeatureExtraction ExtractFeatures(const AggregatedWindow& window, const FeatureOptions& options) {
   std::vector<int> index_in_points;
   const std::vector<Eigen::Vector2d> positions = window.StaticPositions(&index_in_points);
-  std::vector<double> sigma;
+  std::vector<double> sigma, rcs;
   sigma.reserve(positions.size());
-  for (int i : index_in_points) sigma.push_back(window.points[i].position_sigma_m);
-  FeatureExtraction out = ExtractFeatures(positions, sigma, options);
+  rcs.reserve(positions.size());
+  for (int i : index_in_points) {
+    sigma.push_back(window.points[i].position_sigma_m);
+    rcs.push_back(window.points[i].rcs_dbsm);
+  }
+  FeatureExtraction out = ExtractFeatures(positions, sigma, options, &rcs);
   for (RadarFeature& f : out.features) {
     for (int& i : f.point_indices) i = index_in_points[i];
   }

@@ -32,7 +32,7 @@ struct PointFeatureOptions {
   double max_object_radius_m = 0.3;
   // A cluster is pole-like when the standard deviation along its major axis is at most
   // max_extent_k_sigma * sqrt(sigma_expected^2 + max_object_radius_m^2 / 4).
-  double max_extent_k_sigma = 2.0;
+  double max_extent_k_sigma = 1.5;
   // ... and its axes' standard deviations differ by at most this factor (sqrt of the covariance
   // eigenvalue ratio): rejects short wall pieces and car flanks.
   double max_elongation = 3.0;
@@ -46,6 +46,12 @@ struct PointFeatureOptions {
   // radius) may number at most max_isolation_share of the cluster's points (at least 2).
   double isolation_radius_m = 1.0;
   double max_isolation_share = 0.25;
+  // Weak scatterers (kerb stones, bushes, litter bins) make compact, isolated clusters too, but
+  // with a small radar cross section. Where the detections carry RCS, a point feature's mean RCS
+  // must reach this quantile of the window's RCS values. Relative, because RCS calibration
+  // differs between radars (RadarScenes medians -13 and -9 dBsm; the simulator's +4 dBsm).
+  // 0 disables the test.
+  double min_rcs_quantile = 0.25;
   // Fewest points of a point feature after trimming.
   int min_points = 4;
   // Floor of the point-feature position sigma (m).
@@ -104,10 +110,12 @@ struct FeatureExtraction {
   double line_threshold_m = 0.0;  // The MSAC threshold used.
 };
 
-// Steps 2 and 3 on positions with their expected 1-sigma scatter (same size).
+// Steps 2 and 3 on positions with their expected 1-sigma scatter (same size) and, optionally,
+// their RCS (same size, NaN where unknown; nullptr: none).
 FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
                                   const std::vector<double>& position_sigma_m,
-                                  const FeatureOptions& options);
+                                  const FeatureOptions& options,
+                                  const std::vector<double>* rcs_dbsm = nullptr);
 // On the static points of a window; point_indices then index window.points.
 FeatureExtraction ExtractFeatures(const AggregatedWindow& window, const FeatureOptions& options);
 

@@ -1,0 +1,335 @@
+// `localizer features --drive DIR --out DIR [--odometry FILE]`: radar landmark features of a
+// drive (paper Sec. III-C) -> features.csv (drive-log spec), features.geojson (map frame, WGS84)
+// and SVG plots of the features over the aggregated detections.
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "common/flags.h"
+#include "common/geodesy.h"
+#include "common/json.h"
+#include "localizer/app/commands.h"
+#include "localizer/eval/feature_eval.h"
+#include "localizer/eval/feature_eval_plot.h"
+#include "localizer/io/drive_log.h"
+#include "localizer/radar/aggregation.h"
+#include "localizer/radar/features.h"
+
+namespace rl::app {
+
+namespace {
+
+struct FeaturesArgs {
+  std::string drive;
+  std::string out;
+  std::string odometry;
+  std::string calibration;
+  bool truth_motion = false;
+  double window_s = 0.4;
+  double stride_s = 0.4;
+  double plot_t = -1.0;
+};
+
+// The ego-motion for compensation and the Doppler test: --odometry, else the drive's
+// odometry.csv, else truth.csv.
+StatusOr<radar::MotionStream> LoadMotion(const io::DriveLog& log, const FeaturesArgs& args,
+                                         const std::vector<TruthSample>& truth, std::string* source) {
+  std::string path = args.odometry;
+  if (path.empty() && !args.truth_motion && log.Has(io::Stream::kOdometry)) {
+    path = log.PathOf(io::Stream::kOdometry);
+  }
+  if (!path.empty()) {
+    RL_ASSIGN_OR_RETURN(std::vector<OdometrySample> odo, io::ReadAllOdometry(path));
+    *source = path;
+    radar::MotionStream motion(std::move(odo));
+    if (motion.empty()) return InvalidArgumentError(path + ": no usable odometry rows");
+    return motion;
+  }
+  if (truth.empty()) {
+    return NotFoundError(log.dir() + ": no ego-motion: give --odometry FILE (the drive has neither "
+                         "odometry.csv nor truth.csv)");
+  }
+  *source = log.PathOf(io::Stream::kTruth) + " (reference motion)";
+  return radar::MotionStream::FromTruth(truth);
+}
+
+// Applies a calibration file (rl-radar-calibration/1: sensors[] with id, x, y, yaw and
+// optional alpha_doppler, alpha_azimuth) to the drive's radars and the aggregation options.
+Status ApplyCalibration(const std::string& path, DriveInfo* info, radar::AggregationOptions* options) {
+  RL_ASSIGN_OR_RETURN(const std::string text, io::ReadTextFile(path));
+  RL_ASSIGN_OR_RETURN(const json::Value doc, json::Parse(text));
+  const json::Value* sensors = doc.Find("sensors");
+  if (sensors == nullptr || !sensors->is_array()) return InvalidArgumentError(path + ": no sensors array");
+  for (size_t i = 0; i < sensors->as_array().size(); ++i) {
+    const json::Value& s = sensors->as_array()[i];
+    const std::string where = path + ": sensors[" + std::to_string(i) + "]";
+    auto number = [&](const char* key, double fallback, bool required) -> StatusOr<double> {
+      const json::Value* v = s.Find(key);
+      if (v == nullptr) {
+        if (required) return InvalidArgumentError(where + "." + key + ": missing");
+        return fallback;
+      }
+      if (!v->is_number()) return InvalidArgumentError(where + "." + key + ": not a number");
+      return v->as_number();
+    };
+    RL_ASSIGN_OR_RETURN(const double id, number("id", 0, true));
+    RL_ASSIGN_OR_RETURN(const double x, number("x", 0, true));
+    RL_ASSIGN_OR_RETURN(const double y, number("y", 0, true));
+    RL_ASSIGN_OR_RETURN(const double yaw, number("yaw", 0, true));
+    RL_ASSIGN_OR_RETURN(const double alpha_doppler, number("alpha_doppler", 1.0, false));
+    RL_ASSIGN_OR_RETURN(const double alpha_azimuth, number("alpha_azimuth", 1.0, false));
+    const SensorId sensor(static_cast<int32_t>(id));
+    bool found = false;
+    for (SensorInfo& info_sensor : info->sensors) {
+      if (info_sensor.id != sensor) continue;
+      info_sensor.T_vehicle_sensor = SE2(x, y, yaw);
+      found = true;
+    }
+    if (!found) return InvalidArgumentError(where + ".id: sensor " + std::to_string(sensor.value()) + " not in drive.json");
+    options->scale_factors.push_back({sensor, alpha_doppler, alpha_azimuth});
+  }
+  return Status::Ok();
+}
+
+json::Value Position(const LatLon& p) {
+  json::Value a = json::Value::MakeArray();
+  a.push_back(p.lon_deg);
+  a.push_back(p.lat_deg);
+  return a;
+}
+
+std::string Fmt(const char* format, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), format, v);
+  return buf;
+}
+
+}  // namespace
+
+int RunFeaturesCommand(int argc, const char* const* argv) {
+  FeaturesArgs args;
+  FlagParser flags("localizer features",
+                   "Radar landmark features of a drive (paper Sec. III-C): detections aggregated over "
+                   "400 ms windows, moving ones removed by the Doppler test, OPTICS point features, MSAC "
+                   "line features. Writes features.csv (vehicle frame at each window end), "
+                   "features.geojson (map frame, WGS84; placed with truth.csv, else with the odometry) "
+                   "and features_map.svg / features_window.svg.");
+  flags.AddString("drive", &args.drive, "drive folder (rl-drive/1)", true);
+  flags.AddString("out", &args.out, "output folder (created)", true);
+  flags.AddString("odometry", &args.odometry,
+                  "ego-motion file (odometry.csv format); default: the drive's odometry.csv, else truth.csv");
+  flags.AddString("calibration", &args.calibration,
+                  "radar calibration file (rl-radar-calibration/1, from `localizer calibrate`): mountings "
+                  "and scale factors replacing drive.json's nominal ones");
+  flags.AddBool("truth-motion", &args.truth_motion, "use truth.csv as ego-motion even if odometry.csv exists");
+  flags.AddDouble("window", &args.window_s, "aggregation window (s)");
+  flags.AddDouble("stride", &args.stride_s, "time between window ends (s)");
+  flags.AddDouble("plot-t", &args.plot_t, "window end time for features_window.svg (default: most features)");
+  bool help = false;
+  const Status parsed = flags.Parse(argc, argv, &help);
+  if (help) {
+    std::cout << flags.Usage();
+    return 0;
+  }
+  if (!parsed.ok()) {
+    std::cerr << "localizer features: " << parsed.message() << "\n\n" << flags.Usage();
+    return 2;
+  }
+  auto fail = [](const Status& s) {
+    std::cerr << "localizer features: " << s.message() << "\n";
+    return 1;
+  };
+
+  radar::AggregationOptions agg;
+  agg.window_s = args.window_s;
+  agg.stride_s = args.stride_s;
+  if (Status s = agg.Validate(); !s.ok()) return fail(s);
+  const radar::FeatureOptions feature_options;
+
+  auto log = io::DriveLog::Open(args.drive);
+  if (!log.ok()) return fail(log.status());
+  DriveInfo info = log->info();
+  if (!args.calibration.empty()) {
+    if (Status s = ApplyCalibration(args.calibration, &info, &agg); !s.ok()) return fail(s);
+    std::cerr << "features: radar mountings from " << args.calibration << "\n";
+  }
+  if (!log->Has(io::Stream::kRadar)) return fail(NotFoundError(args.drive + ": no radar.csv"));
+  std::error_code ec;
+  std::filesystem::create_directories(args.out, ec);
+  if (ec) return fail(UnavailableError(args.out + ": cannot create: " + ec.message()));
+
+  std::cerr << "features: reading " << log->PathOf(io::Stream::kRadar) << "\n";
+  auto scans = log->ReadAllRadar();
+  if (!scans.ok()) return fail(scans.status());
+  auto truth = log->ReadAllTruth();
+  if (!truth.ok()) return fail(truth.status());
+  std::string motion_source;
+  auto motion = LoadMotion(*log, args, *truth, &motion_source);
+  if (!motion.ok()) return fail(motion.status());
+  std::stable_sort(scans->begin(), scans->end(),
+                   [](const RadarScan& a, const RadarScan& b) { return a.t < b.t; });
+  if (scans->empty()) return fail(InvalidArgumentError(args.drive + ": radar.csv has no detections"));
+  std::cerr << "features: " << scans->size() << " scans, motion from " << motion_source << "\n";
+
+  // Placement in the map frame: truth where present, else dead reckoning of the motion stream.
+  const bool placed_with_truth = !truth->empty();
+  const Timestamp t0 = motion->begin_time();
+  auto place = [&](Timestamp t) -> SE2 {
+    if (placed_with_truth) {
+      if (auto p = eval::InterpolateTruth(*truth, t)) return *p;
+    }
+    return motion->Motion(t0, t);
+  };
+
+  const std::vector<Timestamp> ends = radar::WindowEnds(scans->front().t, scans->back().t, agg);
+  auto writer = io::FeatureWriter::Open(args.out + "/features.csv");
+  if (!writer.ok()) return fail(writer.status());
+  auto projection = Projection::LocalTransverseMercator(log->info().origin);
+  if (!projection.ok()) return fail(projection.status());
+
+  json::Value geo_features = json::Value::MakeArray();
+  eval::FeaturePlotData map_plot;
+  eval::FeaturePlotData window_plot;
+  int best_window_features = -1;
+  int total_points = 0, total_lines = 0, total_static = 0, total_moving = 0, windows_used = 0;
+  double extract_ms_sum = 0.0, extract_ms_max = 0.0;
+  size_t scan_begin = 0;
+  for (size_t w = 0; w < ends.size(); ++w) {
+    const Timestamp t_end = ends[w];
+    while (scan_begin < scans->size() && (*scans)[scan_begin].t <= t_end - agg.window_s) ++scan_begin;
+    size_t scan_end = scan_begin;
+    while (scan_end < scans->size() && (*scans)[scan_end].t <= t_end) ++scan_end;
+    const std::vector<RadarScan> in_window(scans->begin() + scan_begin, scans->begin() + scan_end);
+    const radar::AggregatedWindow window = radar::AggregateWindow(in_window, info, *motion, t_end, agg);
+    if (window.num_static == 0) continue;
+    const auto start = std::chrono::steady_clock::now();
+    const radar::FeatureExtraction x = radar::ExtractFeatures(window, feature_options);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    extract_ms_sum += ms;
+    extract_ms_max = std::max(extract_ms_max, ms);
+    ++windows_used;
+    total_static += window.num_static;
+    total_moving += window.num_moving;
+    total_points += x.num_point_features;
+    total_lines += x.num_line_features;
+
+    const SE2 T_map_vehicle = place(t_end);
+    for (const radar::RadarFeature& f : x.features) {
+      if (Status s = writer->Write(radar::ToFeatureRecord(f, t_end)); !s.ok()) return fail(s);
+      json::Value g = json::Value::MakeObject();
+      json::Value coords = json::Value::MakeArray();
+      if (f.kind == ObservationKind::kPoint) {
+        const Eigen::Vector2d p = T_map_vehicle * f.position_in_vehicle;
+        map_plot.point_features.push_back(p);
+        auto ll = projection.value()->Inverse(p);
+        if (!ll.ok()) return fail(ll.status());
+        g["type"] = "Point";
+        coords = Position(*ll);
+      } else {
+        const Segment2 s{T_map_vehicle * f.segment_in_vehicle.a, T_map_vehicle * f.segment_in_vehicle.b};
+        map_plot.line_features.push_back(s);
+        for (const Eigen::Vector2d& p : {s.a, s.b}) {
+          auto ll = projection.value()->Inverse(p);
+          if (!ll.ok()) return fail(ll.status());
+          coords.push_back(Position(*ll));
+        }
+        g["type"] = "LineString";
+      }
+      g["coordinates"] = coords;
+      json::Value props = json::Value::MakeObject();
+      props["t"] = t_end.seconds;
+      props["kind"] = f.kind == ObservationKind::kPoint ? "point" : "line";
+      props["sigma"] = f.sigma_m;
+      props["n_points"] = f.num_points();
+      json::Value classes = json::Value::MakeArray();
+      for (LandmarkClass c : f.compatible_classes) classes.push_back(std::string(LandmarkClassName(c)));
+      props["may_be"] = classes;
+      props["placed_with"] = placed_with_truth ? "truth" : "odometry";
+      json::Value feature = json::Value::MakeObject();
+      feature["type"] = "Feature";
+      feature["properties"] = props;
+      feature["geometry"] = g;
+      geo_features.push_back(feature);
+    }
+    for (const radar::AggregatedPoint& p : window.points) {
+      if (p.is_static) map_plot.static_points.push_back(T_map_vehicle * p.p_in_vehicle);
+    }
+    map_plot.path.push_back(T_map_vehicle.translation());
+
+    const bool chosen = args.plot_t >= 0.0 ? std::abs(t_end.seconds - args.plot_t) < 0.5 * agg.stride_s
+                                           : static_cast<int>(x.features.size()) > best_window_features;
+    if (chosen) {
+      best_window_features = static_cast<int>(x.features.size());
+      window_plot = eval::FeaturePlotData{};
+      window_plot.title = log->info().name + ": window ending t = " + Fmt("%.2f", t_end.seconds) +
+                          " s (vehicle frame, " + Fmt("%.0f", agg.window_s * 1000) + " ms)";
+      window_plot.notes.push_back(std::to_string(window.num_static) + " static, " +
+                                  std::to_string(window.num_moving) + " moving detections; " +
+                                  std::to_string(x.num_point_features) + " point, " +
+                                  std::to_string(x.num_line_features) + " line features; OPTICS+MSAC " +
+                                  Fmt("%.2f", ms) + " ms");
+      for (const radar::AggregatedPoint& p : window.points) {
+        (p.is_static ? window_plot.static_points : window_plot.moving_points).push_back(p.p_in_vehicle);
+      }
+      for (const radar::RadarFeature& f : x.features) {
+        if (f.kind == ObservationKind::kPoint) window_plot.point_features.push_back(f.position_in_vehicle);
+        else window_plot.line_features.push_back(f.segment_in_vehicle);
+      }
+      window_plot.path.push_back(Eigen::Vector2d::Zero());
+      window_plot.frame_label = "vehicle frame x forward, y left (m)";
+    }
+    if (w % std::max<size_t>(1, ends.size() / 10) == 0 || w + 1 == ends.size()) {
+      std::cerr << "features: window " << (w + 1) << "/" << ends.size() << " t=" << Fmt("%.2f", t_end.seconds)
+                << "  static " << window.num_static << ", moving " << window.num_moving << "  -> "
+                << x.num_point_features << " points, " << x.num_line_features << " lines ("
+                << Fmt("%.2f", ms) << " ms)\n";
+    }
+  }
+  if (Status s = writer->Close(); !s.ok()) return fail(s);
+
+  json::Value doc = json::Value::MakeObject();
+  doc["type"] = "FeatureCollection";
+  doc["description"] = std::string("Radar landmark features of ") + log->info().name +
+                       " in the map frame, placed with " + (placed_with_truth ? "truth.csv" : "the odometry");
+  doc["features"] = geo_features;
+  if (Status s = io::WriteTextFile(args.out + "/features.geojson", json::Serialize(doc) + "\n"); !s.ok()) {
+    return fail(s);
+  }
+  map_plot.title = log->info().name + ": radar features over the aggregated static detections (map frame)";
+  map_plot.frame_label = "east / north (m), placed with " + std::string(placed_with_truth ? "truth.csv" : "odometry");
+  map_plot.notes.push_back(std::to_string(windows_used) + " windows of " + Fmt("%.0f", agg.window_s * 1000) +
+                           " ms; " + std::to_string(total_points) + " point and " + std::to_string(total_lines) +
+                           " line features");
+  // Thin the detections of long drives so that the file stays viewable.
+  if (map_plot.static_points.size() > 80000) {
+    const size_t keep_every = map_plot.static_points.size() / 80000 + 1;
+    std::vector<Eigen::Vector2d> thinned;
+    for (size_t i = 0; i < map_plot.static_points.size(); i += keep_every) thinned.push_back(map_plot.static_points[i]);
+    map_plot.static_points = std::move(thinned);
+    map_plot.notes.push_back("detections thinned: every " + std::to_string(keep_every) + "th shown");
+  }
+  if (Status s = io::WriteTextFile(args.out + "/features_map.svg", eval::RenderFeaturePlotSvg(map_plot)); !s.ok()) {
+    return fail(s);
+  }
+  if (Status s = io::WriteTextFile(args.out + "/features_window.svg", eval::RenderFeaturePlotSvg(window_plot, 1000));
+      !s.ok()) {
+    return fail(s);
+  }
+  std::cout << "features: " << windows_used << " windows, " << total_points << " point features ("
+            << Fmt("%.2f", windows_used ? double(total_points) / windows_used : 0.0) << "/window), "
+            << total_lines << " line features ("
+            << Fmt("%.2f", windows_used ? double(total_lines) / windows_used : 0.0) << "/window); detections "
+            << total_static << " static, " << total_moving << " moving; OPTICS+MSAC mean "
+            << Fmt("%.2f", windows_used ? extract_ms_sum / windows_used : 0.0) << " ms, max "
+            << Fmt("%.2f", extract_ms_max) << " ms per window\n"
+            << "features: wrote " << args.out << "/features.csv, features.geojson, features_map.svg, "
+            << "features_window.svg\n";
+  return 0;
+}
+
+}  // namespace rl::app

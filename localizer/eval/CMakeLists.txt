@@ -1,0 +1,8 @@
+# localizer/eval: accuracy figures and plots of the localizer's outputs against references.
+add_library(rl_eval
+  # Radar landmark features (Sec. III-C) against the true world, and their SVG plots.
+  feature_eval.cc
+  feature_eval_plot.cc
+)
+target_include_directories(rl_eval PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(rl_eval PUBLIC rl_common Eigen3::Eigen)
