@@ -182,8 +182,13 @@ struct MapStoreOptions {
   bool create_if_missing = true;
   // Readers kept open for concurrent const calls (more threads wait for a free one).
   int max_read_connections = 8;
-  // SQLite page cache per connection, MiB (bulk imports like more).
+  // SQLite page cache of the write connection, MiB (bulk imports like more).
   int cache_size_mib = 64;
+  // Page cache and memory-mapped window of each read connection, MiB. Their sum times
+  // max_read_connections bounds what reads add to the process's memory (mapped pages are
+  // shared between connections).
+  int read_cache_size_mib = 16;
+  int read_mmap_size_mib = 64;
 };
 
 // Opens a map store by location: "sqlite:PATH" or a plain PATH (SQLite). The only

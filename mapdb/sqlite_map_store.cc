@@ -51,7 +51,9 @@ StatusOr<std::unique_ptr<SqliteMapStore>> SqliteMapStore::Open(const std::string
   if (options.max_read_connections < 1) {
     return InvalidArgumentError("max_read_connections must be >= 1");
   }
-  if (options.cache_size_mib < 1) return InvalidArgumentError("cache_size_mib must be >= 1");
+  if (options.cache_size_mib < 1 || options.read_cache_size_mib < 1 || options.read_mmap_size_mib < 0) {
+    return InvalidArgumentError("cache sizes must be >= 1 MiB (mmap >= 0)");
+  }
   struct stat st {};
   const bool exists = ::stat(path.c_str(), &st) == 0;
   if (!exists && (options.read_only || !options.create_if_missing)) {
@@ -103,8 +105,9 @@ StatusOr<std::unique_ptr<SqliteMapStore::Reader>> SqliteMapStore::OpenReader() c
   RL_ASSIGN_OR_RETURN(reader->connection,
                       Connection::Open(path_, /*read_only=*/true, /*create=*/false));
   RL_RETURN_IF_ERROR(reader->connection->Exec(
-      "PRAGMA cache_size = -" + std::to_string(options_.cache_size_mib * 1024)));
-  RL_RETURN_IF_ERROR(reader->connection->Exec("PRAGMA mmap_size = 268435456"));
+      "PRAGMA cache_size = -" + std::to_string(options_.read_cache_size_mib * 1024)));
+  RL_RETURN_IF_ERROR(reader->connection->Exec(
+      "PRAGMA mmap_size = " + std::to_string(int64_t{options_.read_mmap_size_mib} << 20)));
   return reader;
 }
 

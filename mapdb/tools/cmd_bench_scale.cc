@@ -127,6 +127,8 @@ StatusOr<Row> RunOne(int64_t n, const std::string& dir, int64_t queries, double 
   row.bytes = FileSize(path) + FileSize(path + "-wal");
   MapStoreOptions ro;
   ro.read_only = true;
+  ro.read_cache_size_mib = 64;   // The figures in mapdb/README.md were measured with these.
+  ro.read_mmap_size_mib = 256;
   RL_ASSIGN_OR_RETURN(std::unique_ptr<MapStore> store, OpenMapStore(path, ro));
   RL_ASSIGN_OR_RETURN(const MapInfo info, store->GetMapInfo());
   row.tiles = info.tile_count;
