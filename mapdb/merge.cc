@@ -105,6 +105,7 @@ class Merger {
       : map_(map), c_(c), o_(o), now_(now), report_(report) {}
 
   Status Run(std::vector<int64_t>* auto_apply) {
+    RL_RETURN_IF_ERROR(ExpandObservationBatches(c_));
     RL_ASSIGN_OR_RETURN(Statement * s, c_->Prepare(
         "SELECT coalesce((SELECT value FROM fleet_merge_state WHERE key = 'last_batch_seq'), 0), "
         "coalesce((SELECT max(rowid) FROM observation_batches), 0)"));

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <set>
+#include <unordered_set>
 #include <string_view>
 
 #include "mapdb/landmark_proto.h"
@@ -98,6 +99,104 @@ proto::v1::LatLon Representative(
 }
 
 }  // namespace
+
+static Status InsertObservationRows(sqlite::Connection* c, const proto::v1::ObservationBatch& batch,
+                             int64_t batch_seq) {
+  // Pose uncertainty of the drive adds to every observation's own covariance.
+  double pose_ee = 0, pose_en = 0, pose_nn = 0;
+  if (batch.pose_covariance_size() == 9) {
+    pose_ee = batch.pose_covariance(0);
+    pose_en = batch.pose_covariance(1);
+    pose_nn = batch.pose_covariance(4);
+  }
+  RL_ASSIGN_OR_RETURN(
+      Statement * obs,
+      c->Prepare("INSERT INTO fleet_observations (batch_seq, landmark_id, lat_deg, lon_deg, "
+                 "cov_ee_m2, cov_en_m2, cov_nn_m2, num_detections, first_seen_unix_s, "
+                 "last_seen_unix_s) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)"));
+  for (const proto::v1::AssociatedObservation& a : batch.associated()) {
+    const proto::v1::LatLon p = Representative(a.estimated_geometry_wgs84());
+    obs->Reset()
+        .Bind(1, batch_seq)
+        .Bind(2, int64_t{a.landmark_id()})
+        .Bind(3, p.lat_deg())
+        .Bind(4, p.lon_deg())
+        .Bind(5, a.covariance().ee_m2() + pose_ee)
+        .Bind(6, a.covariance().en_m2() + pose_en)
+        .Bind(7, a.covariance().nn_m2() + pose_nn)
+        .Bind(8, int64_t{a.num_detections()})
+        .Bind(9, a.first_seen_unix_s())
+        .Bind(10, a.last_seen_unix_s());
+    RL_RETURN_IF_ERROR(obs->Run());
+  }
+  RL_ASSIGN_OR_RETURN(
+      Statement * cand,
+      c->Prepare("INSERT INTO fleet_candidates (batch_seq, candidate_id, class, lat_deg, "
+                 "lon_deg, cov_ee_m2, cov_en_m2, cov_nn_m2, num_detections, first_seen_unix_s) "
+                 "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)"));
+  for (const proto::v1::LandmarkCandidate& k : batch.candidates()) {
+    const proto::v1::LatLon p = Representative(k.geometry_wgs84());
+    RL_ASSIGN_OR_RETURN(const LandmarkClass cls, FromProto(k.landmark_class()));
+    cand->Reset()
+        .Bind(1, batch_seq)
+        .Bind(2, std::string_view(k.candidate_id()))
+        .Bind(3, int64_t{static_cast<int>(cls)})
+        .Bind(4, p.lat_deg())
+        .Bind(5, p.lon_deg())
+        .Bind(6, k.covariance().ee_m2() + pose_ee)
+        .Bind(7, k.covariance().en_m2() + pose_en)
+        .Bind(8, k.covariance().nn_m2() + pose_nn)
+        .Bind(9, int64_t{k.num_detections()})
+        .Bind(10, k.first_seen_unix_s());
+    RL_RETURN_IF_ERROR(cand->Run());
+  }
+  RL_ASSIGN_OR_RETURN(
+      Statement * neg,
+      c->Prepare("INSERT INTO fleet_negative (batch_seq, landmark_id, num_passes, "
+                 "expected_detections, last_checked_unix_s) VALUES (?1, ?2, ?3, ?4, ?5)"));
+  for (const proto::v1::NegativeEvidence& n : batch.negative()) {
+    neg->Reset()
+        .Bind(1, batch_seq)
+        .Bind(2, int64_t{n.landmark_id()})
+        .Bind(3, int64_t{n.num_passes()})
+        .Bind(4, n.expected_detections())
+        .Bind(5, n.last_checked_unix_s());
+    RL_RETURN_IF_ERROR(neg->Run());
+  }
+  return Status::Ok();
+}
+
+Status ExpandObservationBatches(sqlite::Connection* c) {
+  RL_ASSIGN_OR_RETURN(Statement * s, c->Prepare(
+      "SELECT coalesce((SELECT value FROM fleet_merge_state WHERE key = 'expanded_batch_seq'), 0)"));
+  RL_ASSIGN_OR_RETURN(const bool row, s->Step());
+  const int64_t cursor = row ? s->Int(0) : 0;
+  s->Reset();
+  std::vector<std::pair<int64_t, std::string>> pending;
+  {
+    RL_ASSIGN_OR_RETURN(Statement * q, c->Prepare(
+        "SELECT rowid, payload FROM observation_batches WHERE rowid > ?1 ORDER BY rowid"));
+    q->Bind(1, cursor);
+    while (true) {
+      RL_ASSIGN_OR_RETURN(const bool r, q->Step());
+      if (!r) break;
+      pending.emplace_back(q->Int(0), std::string(q->Blob(1)));
+    }
+  }
+  if (pending.empty()) return Status::Ok();
+  for (const auto& [seq, payload] : pending) {
+    proto::v1::ObservationBatch batch;
+    if (!batch.ParseFromString(payload)) {
+      return DataLossError("observation batch #" + std::to_string(seq) + " does not parse");
+    }
+    RL_RETURN_IF_ERROR(InsertObservationRows(c, batch, seq));
+  }
+  RL_ASSIGN_OR_RETURN(Statement * w, c->Prepare(
+      "INSERT INTO fleet_merge_state (key, value) VALUES ('expanded_batch_seq', ?1) "
+      "ON CONFLICT(key) DO UPDATE SET value = excluded.value"));
+  w->Bind(1, pending.back().first);
+  return w->Run();
+}
 
 std::string SqlitePathOf(const std::string& location) {
   constexpr std::string_view kPrefix = "sqlite:";
@@ -237,7 +336,9 @@ StatusOr<IngestResult> ObservationStore::Ingest(const proto::v1::ObservationBatc
   }
   // Every referenced landmark must exist (in any state: a vehicle may hold an old tile).
   RL_ASSIGN_OR_RETURN(Statement * known, c->Prepare("SELECT 1 FROM landmarks WHERE id = ?1"));
+  std::unordered_set<int64_t> checked;
   auto check_known = [&](int64_t id, const std::string& field) -> Status {
+    if (!checked.insert(id).second) return Status::Ok();
     known->Reset().Bind(1, id);
     RL_ASSIGN_OR_RETURN(const bool row, known->Step());
     if (!row) {
@@ -278,66 +379,19 @@ StatusOr<IngestResult> ObservationStore::Ingest(const proto::v1::ObservationBatc
     o->Bind(1, std::string_view(batch.batch_id())).Bind(2, std::string_view(submitted_by));
     RL_RETURN_IF_ERROR(o->Run());
   }
-  // Pose uncertainty of the drive adds to every observation's own covariance.
-  double pose_ee = 0, pose_en = 0, pose_nn = 0;
-  if (batch.pose_covariance_size() == 9) {
-    pose_ee = batch.pose_covariance(0);
-    pose_en = batch.pose_covariance(1);
-    pose_nn = batch.pose_covariance(4);
-  }
+  // The per-record rows are derived from the payload by the merge (ExpandObservationBatches):
+  // the upload path writes one row, so it stays fast; the payload is the durable record.
   RL_ASSIGN_OR_RETURN(
-      Statement * obs,
-      c->Prepare("INSERT INTO fleet_observations (batch_seq, landmark_id, lat_deg, lon_deg, "
-                 "cov_ee_m2, cov_en_m2, cov_nn_m2, num_detections, first_seen_unix_s, "
-                 "last_seen_unix_s) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)"));
-  for (const proto::v1::AssociatedObservation& a : batch.associated()) {
-    const proto::v1::LatLon p = Representative(a.estimated_geometry_wgs84());
-    obs->Reset()
-        .Bind(1, result.batch_seq)
-        .Bind(2, int64_t{a.landmark_id()})
-        .Bind(3, p.lat_deg())
-        .Bind(4, p.lon_deg())
-        .Bind(5, a.covariance().ee_m2() + pose_ee)
-        .Bind(6, a.covariance().en_m2() + pose_en)
-        .Bind(7, a.covariance().nn_m2() + pose_nn)
-        .Bind(8, int64_t{a.num_detections()})
-        .Bind(9, a.first_seen_unix_s())
-        .Bind(10, a.last_seen_unix_s());
-    RL_RETURN_IF_ERROR(obs->Run());
-  }
-  RL_ASSIGN_OR_RETURN(
-      Statement * cand,
-      c->Prepare("INSERT INTO fleet_candidates (batch_seq, candidate_id, class, lat_deg, "
-                 "lon_deg, cov_ee_m2, cov_en_m2, cov_nn_m2, num_detections, first_seen_unix_s) "
-                 "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)"));
-  for (const proto::v1::LandmarkCandidate& k : batch.candidates()) {
-    const proto::v1::LatLon p = Representative(k.geometry_wgs84());
-    RL_ASSIGN_OR_RETURN(const LandmarkClass cls, FromProto(k.landmark_class()));
-    cand->Reset()
-        .Bind(1, result.batch_seq)
-        .Bind(2, std::string_view(k.candidate_id()))
-        .Bind(3, int64_t{static_cast<int>(cls)})
-        .Bind(4, p.lat_deg())
-        .Bind(5, p.lon_deg())
-        .Bind(6, k.covariance().ee_m2() + pose_ee)
-        .Bind(7, k.covariance().en_m2() + pose_en)
-        .Bind(8, k.covariance().nn_m2() + pose_nn)
-        .Bind(9, int64_t{k.num_detections()})
-        .Bind(10, k.first_seen_unix_s());
-    RL_RETURN_IF_ERROR(cand->Run());
-  }
-  RL_ASSIGN_OR_RETURN(
-      Statement * neg,
-      c->Prepare("INSERT INTO fleet_negative (batch_seq, landmark_id, num_passes, "
-                 "expected_detections, last_checked_unix_s) VALUES (?1, ?2, ?3, ?4, ?5)"));
-  for (const proto::v1::NegativeEvidence& n : batch.negative()) {
-    neg->Reset()
-        .Bind(1, result.batch_seq)
-        .Bind(2, int64_t{n.landmark_id()})
-        .Bind(3, int64_t{n.num_passes()})
-        .Bind(4, n.expected_detections())
-        .Bind(5, n.last_checked_unix_s());
-    RL_RETURN_IF_ERROR(neg->Run());
+      Statement * count,
+      c->Prepare("INSERT INTO fleet_merge_state (key, value) VALUES (?1, ?2) "
+                 "ON CONFLICT(key) DO UPDATE SET value = value + excluded.value"));
+  const std::pair<const char*, int64_t> counters[] = {
+      {"ingested_observations", batch.associated_size()},
+      {"ingested_candidates", batch.candidates_size()},
+      {"ingested_negative", batch.negative_size()}};
+  for (const auto& [key, n] : counters) {
+    count->Reset().Bind(1, std::string_view(key)).Bind(2, n);
+    RL_RETURN_IF_ERROR(count->Run());
   }
   RL_RETURN_IF_ERROR(tx->Commit());
   result.observations =
@@ -359,9 +413,12 @@ StatusOr<FleetStats> ObservationStore::Stats() {
   RL_RETURN_IF_ERROR(scalar("SELECT count(*) FROM observation_batches", &stats.batches));
   RL_RETURN_IF_ERROR(scalar("SELECT coalesce(max(rowid), 0) FROM observation_batches",
                             &stats.last_batch_seq));
-  RL_RETURN_IF_ERROR(scalar("SELECT count(*) FROM fleet_observations", &stats.observations));
-  RL_RETURN_IF_ERROR(scalar("SELECT count(*) FROM fleet_candidates", &stats.candidates));
-  RL_RETURN_IF_ERROR(scalar("SELECT count(*) FROM fleet_negative", &stats.negative));
+  RL_RETURN_IF_ERROR(scalar("SELECT coalesce((SELECT value FROM fleet_merge_state WHERE key = "
+                            "'ingested_observations'), 0)", &stats.observations));
+  RL_RETURN_IF_ERROR(scalar("SELECT coalesce((SELECT value FROM fleet_merge_state WHERE key = "
+                            "'ingested_candidates'), 0)", &stats.candidates));
+  RL_RETURN_IF_ERROR(scalar("SELECT coalesce((SELECT value FROM fleet_merge_state WHERE key = "
+                            "'ingested_negative'), 0)", &stats.negative));
   RL_RETURN_IF_ERROR(
       scalar("SELECT count(DISTINCT vehicle_id) FROM observation_batches", &stats.vehicles));
   RL_RETURN_IF_ERROR(

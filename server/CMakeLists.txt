@@ -31,3 +31,7 @@ add_library(rl_server_http http_server.cc)
 target_link_libraries(rl_server_http PUBLIC rl_server PRIVATE PkgConfig::HTTPLIB)
 
 add_subdirectory(app)
+
+# Inputs of server/bench/ingest_bench.sh (a map, tokens, tile ids, an observation batch).
+add_executable(fleet_bench_fixture bench/fleet_bench_fixture.cc)
+target_link_libraries(fleet_bench_fixture PRIVATE rl_mapdb)

@@ -108,8 +108,8 @@ TEST(KillDuringIngest, LosesNoAcknowledgedBatchAndKeepsTheDatabaseIntact) {
   }
   sqlite3_finalize(stmt);
   for (const std::string& id : acknowledged) EXPECT_EQ(stored.count(id), 1u) << id;
-  // Every stored batch has all its observation rows (the batch and its rows are one commit).
-  EXPECT_EQ(QueryOne(db, "SELECT count(*) FROM fleet_observations"),
+  // The batch and its counters are one commit.
+  EXPECT_EQ(QueryOne(db, "SELECT value FROM fleet_merge_state WHERE key = 'ingested_observations'"),
             std::to_string(200 * stored.size()));
   sqlite3_close(db);
 
