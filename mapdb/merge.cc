@@ -104,24 +104,40 @@ class Merger {
   Merger(MapStore& map, Connection* c, const MergeOptions& o, double now, MergeReport* report)
       : map_(map), c_(c), o_(o), now_(now), report_(report) {}
 
-  Status Run(std::vector<int64_t>* auto_apply) {
-    RL_RETURN_IF_ERROR(ExpandObservationBatches(c_));
+  // (batches merged so far, batches split into rows so far).
+  StatusOr<std::pair<int64_t, int64_t>> Cursors() {
     RL_ASSIGN_OR_RETURN(Statement * s, c_->Prepare(
         "SELECT coalesce((SELECT value FROM fleet_merge_state WHERE key = 'last_batch_seq'), 0), "
-        "coalesce((SELECT max(rowid) FROM observation_batches), 0)"));
+        "coalesce((SELECT value FROM fleet_merge_state WHERE key = 'expanded_batch_seq'), 0)"));
     RL_ASSIGN_OR_RETURN(const bool row, s->Step());
     RL_CHECK(row);
-    const int64_t cursor = s->Int(0), last = s->Int(1);
+    const std::pair<int64_t, int64_t> out{s->Int(0), s->Int(1)};
     s->Reset();
-    if (last <= cursor) return Status::Ok();
-    report_->batches_merged = last - cursor;
-    RL_ASSIGN_OR_RETURN(
-        const std::vector<int64_t> touched,
-        Ints(c_,
-             "SELECT landmark_id FROM fleet_observations WHERE batch_seq > ?1 UNION "
-             "SELECT landmark_id FROM fleet_negative WHERE batch_seq > ?1 ORDER BY 1",
-             cursor));
-    for (int64_t id : touched) RL_RETURN_IF_ERROR(MergeLandmark(id, auto_apply));
+    return out;
+  }
+
+  StatusOr<std::vector<int64_t>> Touched(int64_t cursor, int64_t last) {
+    RL_ASSIGN_OR_RETURN(Statement * s, c_->Prepare(
+        "SELECT landmark_id FROM fleet_observations WHERE batch_seq > ?1 AND batch_seq <= ?2 "
+        "UNION SELECT landmark_id FROM fleet_negative WHERE batch_seq > ?1 AND batch_seq <= ?2 "
+        "ORDER BY 1"));
+    s->Bind(1, cursor).Bind(2, last);
+    std::vector<int64_t> out;
+    while (true) {
+      RL_ASSIGN_OR_RETURN(const bool r, s->Step());
+      if (!r) break;
+      out.push_back(s->Int(0));
+    }
+    return out;
+  }
+
+  Status MergeLandmarks(const std::vector<int64_t>& ids, std::vector<int64_t>* auto_apply) {
+    for (int64_t id : ids) RL_RETURN_IF_ERROR(MergeLandmark(id, auto_apply));
+    return Status::Ok();
+  }
+
+  // Candidates, then the cursor: batches up to `last` are merged.
+  Status Finish(int64_t last) {
     RL_RETURN_IF_ERROR(MergeCandidates());
     RL_ASSIGN_OR_RETURN(Statement * w, c_->Prepare(
         "INSERT INTO fleet_merge_state (key, value) VALUES ('last_batch_seq', ?1) "
@@ -562,13 +578,45 @@ StatusOr<MergeReport> RunMerge(MapStore& map, ObservationStore& fleet, ReviewSto
                            .status());
     report.approved_applied = static_cast<int64_t>(left_approved.size());
   }
-  std::vector<int64_t> auto_apply;
-  RL_RETURN_IF_ERROR(fleet.WithConnection([&](Connection* c) -> Status {
-    RL_ASSIGN_OR_RETURN(auto tx, Transaction::Begin(c, Transaction::Kind::kWrite));
-    Merger merger(map, c, options, now_unix_s, &report);
-    RL_RETURN_IF_ERROR(merger.Run(&auto_apply));
-    return tx->Commit();
+  // Short transactions, so that uploads (which wait for the fleet connection) go on between
+  // them: split new batches into rows, then merge the touched landmarks in chunks. A pass cut
+  // short leaves the cursor where it was; the next pass re-examines the chunks already done,
+  // whose rows are then used (change_id set), so nothing is proposed twice.
+  auto in_transaction = [&](auto&& body) -> Status {
+    return fleet.WithConnection([&](Connection* c) -> Status {
+      RL_ASSIGN_OR_RETURN(auto tx, Transaction::Begin(c, Transaction::Kind::kWrite));
+      Merger merger(map, c, options, now_unix_s, &report);
+      RL_RETURN_IF_ERROR(body(c, merger));
+      return tx->Commit();
+    });
+  };
+  bool more = true;
+  while (more) {
+    RL_RETURN_IF_ERROR(in_transaction([&](Connection* c, Merger&) -> Status {
+      RL_ASSIGN_OR_RETURN(more, ExpandObservationBatches(c, options.expand_batches_per_transaction));
+      return Status::Ok();
+    }));
+  }
+  std::pair<int64_t, int64_t> cursors;
+  std::vector<int64_t> touched;
+  RL_RETURN_IF_ERROR(in_transaction([&](Connection*, Merger& m) -> Status {
+    RL_ASSIGN_OR_RETURN(cursors, m.Cursors());
+    RL_ASSIGN_OR_RETURN(touched, m.Touched(cursors.first, cursors.second));
+    return Status::Ok();
   }));
+  std::vector<int64_t> auto_apply;
+  if (cursors.second > cursors.first) {
+    report.batches_merged = cursors.second - cursors.first;
+    const size_t chunk = static_cast<size_t>(std::max(1, options.landmarks_per_transaction));
+    for (size_t begin = 0; begin < touched.size(); begin += chunk) {
+      const std::vector<int64_t> ids(touched.begin() + static_cast<long>(begin),
+                                     touched.begin() + static_cast<long>(std::min(touched.size(), begin + chunk)));
+      RL_RETURN_IF_ERROR(in_transaction([&](Connection*, Merger& m) {
+        return m.MergeLandmarks(ids, &auto_apply);
+      }));
+    }
+    RL_RETURN_IF_ERROR(in_transaction([&](Connection*, Merger& m) { return m.Finish(cursors.second); }));
+  }
   if (!auto_apply.empty()) {
     RL_ASSIGN_OR_RETURN(const Revision r,
                         review.ApplyApproved(auto_apply, options.author,

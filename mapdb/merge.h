@@ -37,6 +37,9 @@ struct MergeOptions {
   // Floor of a fused landmark's 1-sigma position uncertainty (model error), m.
   double min_sigma_m = 0.02;
   std::string author = "fleet-merge";
+  // Transaction sizes of a pass (uploads wait for the fleet connection while one runs).
+  int expand_batches_per_transaction = 32;
+  int landmarks_per_transaction = 200;
 };
 
 struct MergeReport {

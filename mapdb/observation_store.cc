@@ -166,7 +166,7 @@ static Status InsertObservationRows(sqlite::Connection* c, const proto::v1::Obse
   return Status::Ok();
 }
 
-Status ExpandObservationBatches(sqlite::Connection* c) {
+StatusOr<bool> ExpandObservationBatches(sqlite::Connection* c, int max_batches) {
   RL_ASSIGN_OR_RETURN(Statement * s, c->Prepare(
       "SELECT coalesce((SELECT value FROM fleet_merge_state WHERE key = 'expanded_batch_seq'), 0)"));
   RL_ASSIGN_OR_RETURN(const bool row, s->Step());
@@ -175,15 +175,17 @@ Status ExpandObservationBatches(sqlite::Connection* c) {
   std::vector<std::pair<int64_t, std::string>> pending;
   {
     RL_ASSIGN_OR_RETURN(Statement * q, c->Prepare(
-        "SELECT rowid, payload FROM observation_batches WHERE rowid > ?1 ORDER BY rowid"));
-    q->Bind(1, cursor);
+        "SELECT rowid, payload FROM observation_batches WHERE rowid > ?1 ORDER BY rowid LIMIT ?2"));
+    q->Bind(1, cursor).Bind(2, int64_t{max_batches} + 1);
     while (true) {
       RL_ASSIGN_OR_RETURN(const bool r, q->Step());
       if (!r) break;
       pending.emplace_back(q->Int(0), std::string(q->Blob(1)));
     }
   }
-  if (pending.empty()) return Status::Ok();
+  if (pending.empty()) return false;
+  const bool more = static_cast<int>(pending.size()) > max_batches;
+  if (more) pending.pop_back();
   for (const auto& [seq, payload] : pending) {
     proto::v1::ObservationBatch batch;
     if (!batch.ParseFromString(payload)) {
@@ -195,7 +197,8 @@ Status ExpandObservationBatches(sqlite::Connection* c) {
       "INSERT INTO fleet_merge_state (key, value) VALUES ('expanded_batch_seq', ?1) "
       "ON CONFLICT(key) DO UPDATE SET value = excluded.value"));
   w->Bind(1, pending.back().first);
-  return w->Run();
+  RL_RETURN_IF_ERROR(w->Run());
+  return more;
 }
 
 std::string SqlitePathOf(const std::string& location) {

@@ -92,11 +92,11 @@ class ObservationStore {
   std::unique_ptr<sqlite::Connection> conn_;
 };
 
-// Splits the batches stored since the last call into the merge's per-record rows
-// (fleet_observations, fleet_candidates, fleet_negative), on a connection in a write
-// transaction (the merge's). Observation and candidate covariances get the drive's pose
-// covariance added.
-Status ExpandObservationBatches(sqlite::Connection* c);
+// Splits up to `max_batches` of the batches stored since the last call into the merge's
+// per-record rows (fleet_observations, fleet_candidates, fleet_negative), on a connection in a
+// write transaction (the merge's). Observation and candidate covariances get the drive's pose
+// covariance added. True when more batches wait.
+StatusOr<bool> ExpandObservationBatches(sqlite::Connection* c, int max_batches);
 
 // "sqlite:PATH" -> PATH; PATH unchanged.
 std::string SqlitePathOf(const std::string& location);
