@@ -3,7 +3,7 @@
 // and SVG plots of the features over the aggregated detections.
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -207,9 +207,10 @@ int RunFeaturesCommand(int argc, const char* const* argv) {
     const std::vector<RadarScan> in_window(scans->begin() + scan_begin, scans->begin() + scan_end);
     const radar::AggregatedWindow window = radar::AggregateWindow(in_window, info, *motion, t_end, agg);
     if (window.num_static == 0) continue;
-    const auto start = std::chrono::steady_clock::now();
+    // Process CPU time: meaningful on a loaded machine, and the command is single-threaded.
+    const std::clock_t start = std::clock();
     const radar::FeatureExtraction x = radar::ExtractFeatures(window, feature_options);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    const double ms = 1000.0 * static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
     extract_ms_sum += ms;
     extract_ms_max = std::max(extract_ms_max, ms);
     ++windows_used;
@@ -271,7 +272,7 @@ int RunFeaturesCommand(int argc, const char* const* argv) {
       window_plot.notes.push_back(std::to_string(window.num_static) + " static, " +
                                   std::to_string(window.num_moving) + " moving detections; " +
                                   std::to_string(x.num_point_features) + " point, " +
-                                  std::to_string(x.num_line_features) + " line features; OPTICS+MSAC " +
+                                  std::to_string(x.num_line_features) + " line features; OPTICS+MSAC CPU " +
                                   Fmt("%.2f", ms) + " ms");
       for (const radar::AggregatedPoint& p : window.points) {
         (p.is_static ? window_plot.static_points : window_plot.moving_points).push_back(p.p_in_vehicle);
@@ -324,7 +325,7 @@ int RunFeaturesCommand(int argc, const char* const* argv) {
             << Fmt("%.2f", windows_used ? double(total_points) / windows_used : 0.0) << "/window), "
             << total_lines << " line features ("
             << Fmt("%.2f", windows_used ? double(total_lines) / windows_used : 0.0) << "/window); detections "
-            << total_static << " static, " << total_moving << " moving; OPTICS+MSAC mean "
+            << total_static << " static, " << total_moving << " moving; OPTICS+MSAC CPU mean "
             << Fmt("%.2f", windows_used ? extract_ms_sum / windows_used : 0.0) << " ms, max "
             << Fmt("%.2f", extract_ms_max) << " ms per window\n"
             << "features: wrote " << args.out << "/features.csv, features.geojson, features_map.svg, "

@@ -31,7 +31,7 @@ struct LineMsacOptions {
   double sample_radius_m = 3.0;
   // Hypotheses per line. With local sampling and 5 % inliers about 100 give a good pair with
   // probability > 0.99.
-  int max_hypotheses = 120;
+  int max_hypotheses = 80;
   // Hypotheses are ranked by their cost on this many points (a fixed random subset), the best
   // few are rescored on all points (preemptive scoring; 0 = score every hypothesis on all points).
   int preemptive_subset = 256;
@@ -52,7 +52,7 @@ struct LineMsacOptions {
   // parked cars seen from many angles).
   double max_side_band_share = 0.5;
   // Extraction stops after this many lines, or when the best line has fewer than min_points.
-  int max_lines = 20;
+  int max_lines = 12;
   // Floor of the per-point perpendicular sigma (m) in the covariance (the sample residual of a
   // few points can be accidentally tiny).
   double min_point_sigma_m = 0.05;
