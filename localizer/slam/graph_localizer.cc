@@ -18,7 +18,8 @@ Status GraphLocalizerOptions::Validate() const {
   RL_RETURN_IF_ERROR(window.Validate());
   RL_RETURN_IF_ERROR(motion.Validate());
   RL_RETURN_IF_ERROR(association.Validate());
-  for (double v : {max_node_interval_s, radar_sigma_m, lidar_sigma_m, camera_sigma_m, gnss_default_sigma_m,
+  for (double v : {max_node_interval_s, radar_sigma_m, lidar_sigma_m, camera_sigma_m, camera_bearing_sigma_rad,
+                   gnss_default_sigma_m,
                    gnss_min_sigma_m, map_search_radius_m, map_consistency_chi2, initial_pose_sigma_m,
                    initial_pose_sigma_yaw_rad, init_gnss_window_s, init_landmark_window_s,
                    divergence_distance_m, identified_outlier_distance_m, new_landmark_min_chi2}) {

@@ -44,6 +44,10 @@ struct GraphLocalizerOptions {
   double radar_sigma_m = 0.25, radar_sigma_per_m = 0.005;
   double lidar_sigma_m = 0.05, lidar_sigma_per_m = 0.003;
   double camera_sigma_m = 0.08, camera_sigma_per_m = 0.03;
+  // A camera measures bearing much better than range: where an observation carries no sigma,
+  // a camera point gets range sigma camera_sigma_m + camera_sigma_per_m * range and this
+  // bearing sigma (an ellipse along the line of sight) instead of a circle.
+  double camera_bearing_sigma_rad = 0.02;
   // Added (in quadrature) to the map's own sigma: a sensor sees a trunk's surface, a wall's
   // plaster, not the surveyed reference point.
   double map_model_sigma_m = 0.10;

@@ -20,6 +20,7 @@ struct PreparedObservation {
   Timestamp t;
   Eigen::Vector2d a_node, b_node, a_map, b_map;
   double sigma_m = 0.0;      // The sensor's.
+  Eigen::Matrix2d covariance_in_node = Eigen::Matrix2d::Zero();  // Points: sigma_m^2 I, or the camera ellipse.
   double gate_var_m2 = 0.0;  // Sensor + pose position + range x yaw, for gating.
 };
 
@@ -49,6 +50,13 @@ void GraphLocalizer::AttachObservations(NodeId node, const SE2& T_map_node, cons
       p.a_map = T_map_node * p.a_node;
       p.b_map = T_map_node * p.b_node;
       p.sigma_m = ObservationSigma(batch.source, o);
+      p.covariance_in_node = Eigen::Matrix2d::Identity() * p.sigma_m * p.sigma_m;
+      if (o.kind == ObservationKind::kPoint && o.sigma_m <= 0.0 && batch.source == MeasurementSource::kCamera &&
+          p.a_node.norm() > 0.1) {
+        const Eigen::Matrix2d R = Rotation2(std::atan2(p.a_node.y(), p.a_node.x()));
+        const double sb = options_.camera_bearing_sigma_rad * p.a_node.norm();
+        p.covariance_in_node = R * Eigen::Vector2d(p.sigma_m * p.sigma_m, sb * sb).asDiagonal() * R.transpose();
+      }
       const double range = std::max(p.a_node.norm(), p.b_node.norm());
       p.gate_var_m2 = p.sigma_m * p.sigma_m + pose_var + range * range * yaw_var;
       prepared.push_back(p);
@@ -58,7 +66,7 @@ void GraphLocalizer::AttachObservations(NodeId node, const SE2& T_map_node, cons
   auto add_factor = [&](const PreparedObservation& p, LandmarkState& s) {
     if (!s.in_graph) Reactivate(s);
     if (s.kind == ObservationKind::kPoint) {
-      graph_.AddPointObservation(node, s.id, p.a_node, p.sigma_m);
+      graph_.AddPointObservation(node, s.id, p.a_node, p.covariance_in_node);
     } else {
       graph_.AddLineObservation(node, s.id, p.a_node, p.b_node, p.sigma_m);
       const Eigen::Vector2d dir = LineDirection(s.value.x());
@@ -83,7 +91,7 @@ void GraphLocalizer::AttachObservations(NodeId node, const SE2& T_map_node, cons
     if (it == by_sensor_id_.end()) {
       const LandmarkStateId id = NewLandmark(*p.o, p.source, p.t, p.a_map, p.b_map);
       LandmarkState& s = landmarks_.at(id);
-      graph_.AddPointObservation(node, id, p.a_node, p.sigma_m);
+      graph_.AddPointObservation(node, id, p.a_node, p.covariance_in_node);
       ++s.num_observations;
       info_sum_[id] += 1.0 / (p.sigma_m * p.sigma_m);
       continue;
@@ -162,7 +170,7 @@ void GraphLocalizer::AttachObservations(NodeId node, const SE2& T_map_node, cons
           const LandmarkStateId id = NewLandmark(*p.o, p.source, p.t, p.a_map, p.b_map);
           LandmarkState& s = landmarks_.at(id);
           if (kind == ObservationKind::kPoint) {
-            graph_.AddPointObservation(node, id, p.a_node, p.sigma_m);
+            graph_.AddPointObservation(node, id, p.a_node, p.covariance_in_node);
           } else {
             graph_.AddLineObservation(node, id, p.a_node, p.b_node, p.sigma_m);
           }

@@ -109,9 +109,15 @@ void SlidingWindowGraph::AddGlobalPosition(NodeId node, const Eigen::Vector2d& z
 
 void SlidingWindowGraph::AddPointObservation(NodeId node, LandmarkStateId id, const Eigen::Vector2d& z,
                                              double sigma_m) {
+  AddPointObservation(node, id, z, Eigen::Matrix2d(Eigen::Matrix2d::Identity() * sigma_m * sigma_m));
+}
+
+void SlidingWindowGraph::AddPointObservation(NodeId node, LandmarkStateId id, const Eigen::Vector2d& z,
+                                             const Eigen::Matrix2d& covariance) {
   LandmarkNode& l = *landmarks_.at(id);
   RL_CHECK(l.kind == ObservationKind::kPoint);
-  const Eigen::Matrix2d sqrt_info = Eigen::Matrix2d::Identity() / sigma_m;
+  const Eigen::Matrix2d info = covariance.inverse();
+  const Eigen::Matrix2d sqrt_info = info.llt().matrixU();
   problem_->AddResidualBlock(PointObservationError::Create(z, sqrt_info), observation_loss_.get(),
                              poses_.at(node)->x, l.x);
   l.observed_by.push_back(node);

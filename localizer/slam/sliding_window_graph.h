@@ -71,6 +71,8 @@ class SlidingWindowGraph {
   void AddGlobalPosition(NodeId node, const Eigen::Vector2d& z_in_map, const Eigen::Vector2d& antenna_in_node,
                          double sigma_m);
   void AddPointObservation(NodeId node, LandmarkStateId id, const Eigen::Vector2d& z_in_node, double sigma_m);
+  void AddPointObservation(NodeId node, LandmarkStateId id, const Eigen::Vector2d& z_in_node,
+                           const Eigen::Matrix2d& covariance);
   void AddLineObservation(NodeId node, LandmarkStateId id, const Eigen::Vector2d& a_in_node,
                           const Eigen::Vector2d& b_in_node, double sigma_m);
   // Map prior F^map (Eq. 2) of a landmark; replaces an earlier one. Point: segment.a == segment.b.

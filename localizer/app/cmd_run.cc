@@ -1,0 +1,209 @@
+// `localizer run --drive DIR --out DIR [--map FILE|none] [--sensors LIST] [--initial-pose E,N,YAW]`:
+// graph-based localization (or, without a map, SLAM) of a drive, paper Sec. III-A. Writes
+// poses.csv (20 Hz, with covariance), odometry.csv (when the radar odometry runs),
+// landmarks.geojson (landmark states with their map association, and the new ones) and
+// run_summary.json, and prints the summary.
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "common/flags.h"
+#include "common/json.h"
+#include "localizer/app/commands.h"
+#include "localizer/app/run_inputs.h"
+#include "localizer/app/run_map.h"
+#include "localizer/app/run_outputs.h"
+#include "localizer/io/drive_log.h"
+#include "localizer/slam/graph_localizer.h"
+
+namespace rl::app {
+namespace {
+
+struct RunArgs {
+  std::string drive, out, map, sensors = "all", initial_pose, odometry, features;
+  int64_t window = 40;
+  double rate_hz = 20.0;
+  bool quiet = false;
+};
+
+double ThreadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+}  // namespace
+
+int RunRunCommand(int argc, const char* const* argv) {
+  RunArgs args;
+  FlagParser flags("localizer run",
+                   "Graph-based localization of a drive against a landmark map (paper Sec. III-A): a "
+                   "sliding-window factor graph of odometry (radar, wheel, IMU), GNSS and landmark "
+                   "observations (radar features, lidar/camera landmarks.csv) with the map prior. Without a "
+                   "map: SLAM. Writes poses.csv, odometry.csv, landmarks.geojson, run_summary.json.");
+  flags.AddString("drive", &args.drive, "drive folder (rl-drive/1)", true);
+  flags.AddString("out", &args.out, "output folder (created)", true);
+  flags.AddString("map", &args.map,
+                  "prior map: drive-log GeoJSON or map database (*.sqlite); default: the drive's map; "
+                  "'none': mapping mode");
+  flags.AddString("sensors", &args.sensors, "sensors to use: any of radar,lidar,camera,wheel,imu,gnss, or all");
+  flags.AddString("initial-pose", &args.initial_pose, "E,N,YAW: initial pose in the local frame (m, m, rad)");
+  flags.AddInt("window", &args.window, "sliding window length P (poses)");
+  flags.AddDouble("rate", &args.rate_hz, "graph update and output rate (Hz, >= 10)");
+  flags.AddString("odometry", &args.odometry, "radar odometry file (odometry.csv) to use instead of computing it");
+  flags.AddString("features", &args.features, "radar features file (features.csv) to use instead of computing them");
+  flags.AddBool("quiet", &args.quiet, "no progress output");
+  bool help = false;
+  const Status parsed = flags.Parse(argc, argv, &help);
+  if (help) {
+    std::cout << flags.Usage();
+    return 0;
+  }
+  if (!parsed.ok()) {
+    std::cerr << "localizer run: " << parsed.message() << "\n\n" << flags.Usage();
+    return 2;
+  }
+  auto fail = [](const Status& s) {
+    std::cerr << "localizer run: " << s.message() << "\n";
+    return 1;
+  };
+  if (!(args.rate_hz >= 10.0 && args.rate_hz <= 1000.0)) {
+    return fail(InvalidArgumentError("--rate must be in [10, 1000] Hz (poses.csv needs >= 10 Hz)"));
+  }
+  static std::ostream null_stream(nullptr);
+  std::ostream& progress = args.quiet ? null_stream : std::cerr;
+  const auto wall_start = std::chrono::steady_clock::now();
+
+  auto sensors = SensorSelection::Parse(args.sensors);
+  if (!sensors.ok()) return fail(sensors.status());
+  auto log = io::DriveLog::Open(args.drive);
+  if (!log.ok()) return fail(log.status());
+  auto projection = Projection::LocalTransverseMercator(log->info().origin);
+  if (!projection.ok()) return fail(projection.status());
+
+  slam::GraphLocalizerOptions options;
+  options.window.max_poses = static_cast<int>(args.window);
+  if (!args.initial_pose.empty()) {
+    auto v = ParseNumberList(args.initial_pose, "--initial-pose", 3);
+    if (!v.ok()) return fail(v.status());
+    options.initial_pose = SE2((*v)[0], (*v)[1], (*v)[2]);
+  }
+
+  // The map.
+  std::string map_path = args.map;
+  if (map_path.empty() && log->MapPath()) map_path = *log->MapPath();
+  RunMap map;
+  if (!map_path.empty() && map_path != "none") {
+    auto m = LoadRunMap(map_path, **projection);
+    if (!m.ok()) return fail(m.status());
+    map = std::move(*m);
+    progress << "run: map " << map.source << ": " << map.landmarks.size() << " landmarks";
+    if (map.skipped > 0) progress << " (" << map.skipped << " features skipped)";
+    progress << "\n";
+  } else {
+    progress << "run: no map: mapping mode\n";
+  }
+
+  RunInputOptions input_options;
+  input_options.odometry_file = args.odometry;
+  input_options.features_file = args.features;
+  auto inputs = LoadRunInputs(*log, *sensors, **projection, input_options, progress);
+  if (!inputs.ok()) return fail(inputs.status());
+  for (const std::string& n : inputs->notes) progress << "run: " << n << "\n";
+  options.expect_gnss = !inputs->gnss.empty();
+  auto localizer = slam::GraphLocalizer::Create(options);
+  if (!localizer.ok()) return fail(localizer.status());
+  (*localizer)->SetMap(map.landmarks);
+
+  std::error_code ec;
+  std::filesystem::create_directories(args.out, ec);
+  if (ec) return fail(UnavailableError(args.out + ": cannot create: " + ec.message()));
+
+  // Feed the streams in time order; update the graph on a fixed tick.
+  std::vector<PoseEstimate> poses;
+  std::vector<double> update_wall_ms, update_cpu_ms;
+  size_t it = 0, ig = 0, ib = 0;
+  const double period = 1.0 / args.rate_hz;
+  const double duration = inputs->t_end_s - inputs->t_begin_s;
+  int next_report = 1;
+  for (double t = inputs->t_begin_s; t <= inputs->t_end_s + 1e-9; t += period) {
+    while (it < inputs->twists.size() && inputs->twists[it].t.seconds <= t) (*localizer)->AddTwist(inputs->twists[it++]);
+    while (ig < inputs->gnss.size() && inputs->gnss[ig].t.seconds <= t) (*localizer)->AddGnss(inputs->gnss[ig++]);
+    while (ib < inputs->batches.size() && inputs->batches[ib].t.seconds <= t) {
+      (*localizer)->AddObservations(inputs->batches[ib++]);
+    }
+    const auto w0 = std::chrono::steady_clock::now();
+    const double c0 = ThreadCpuMs();
+    const auto out = (*localizer)->Update(Timestamp(t));
+    const double cpu = ThreadCpuMs() - c0;
+    const double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - w0).count();
+    if (!out) continue;
+    if (out->from_graph) {
+      update_wall_ms.push_back(wall);
+      update_cpu_ms.push_back(cpu);
+    }
+    PoseEstimate p;
+    p.t = out->pose.t;
+    p.T_map_vehicle = out->pose.T_map_vehicle;
+    p.covariance = out->pose.covariance;
+    p.source = out->from_graph ? "graph" : "predicted";
+    poses.push_back(p);
+    if (duration > 0 && (t - inputs->t_begin_s) >= 0.1 * next_report * duration) {
+      progress << "run: " << 10 * next_report << " % (t = " << t << " s, " << (*localizer)->summary().map_associations
+               << " map associations)\n";
+      ++next_report;
+    }
+  }
+
+  // Outputs.
+  if (Status s = io::WriteAllPoses(args.out + "/poses.csv", poses); !s.ok()) return fail(s);
+  if (!inputs->radar_odometry.empty()) {
+    if (Status s = io::WriteAllOdometry(args.out + "/odometry.csv", inputs->radar_odometry); !s.ok()) return fail(s);
+  }
+  const std::vector<slam::LandmarkState> landmarks = (*localizer)->Landmarks();
+  auto geojson = LandmarksToGeoJson(landmarks, **projection);
+  if (!geojson.ok()) return fail(geojson.status());
+  if (Status s = WriteTextFile(args.out + "/landmarks.geojson", *geojson); !s.ok()) return fail(s);
+
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  int associated = 0;
+  for (const auto& l : landmarks) associated += l.map_id.has_value() ? 1 : 0;
+  json::Value summary = json::Value::MakeObject();
+  summary["drive"] = log->info().name;
+  summary["sensors"] = sensors->ToString();
+  summary["map"] = map_path.empty() || map_path == "none" ? json::Value(nullptr) : json::Value(map_path);
+  summary["map_landmarks"] = static_cast<int64_t>(map.landmarks.size());
+  summary["window_poses"] = args.window;
+  summary["rate_hz"] = args.rate_hz;
+  summary["drive_duration_s"] = duration;
+  summary["run_wall_s"] = wall_s;
+  summary["realtime_factor"] = wall_s > 0 ? duration / wall_s : 0.0;
+  summary["poses"] = static_cast<int64_t>(poses.size());
+  summary["radar_odometry_cycles"] = static_cast<int64_t>(inputs->radar_odometry.size());
+  summary["radar_features"] = inputs->radar_features;
+  summary["landmark_observations"] = inputs->landmark_observations;
+  summary["landmarks"] = static_cast<int64_t>(landmarks.size());
+  summary["landmarks_map_associated"] = associated;
+  summary["landmarks_new"] = static_cast<int64_t>(landmarks.size()) - associated;
+  summary["graph_update_wall"] = TimeDistribution(update_wall_ms);
+  summary["graph_update_cpu"] = TimeDistribution(update_cpu_ms);
+  summary["localizer"] = SummaryToJson((*localizer)->summary());
+  json::Value notes = json::Value::MakeArray();
+  for (const std::string& n : inputs->notes) notes.push_back(n);
+  summary["inputs"] = notes;
+  const std::string text = json::Serialize(summary, 2);
+  if (Status s = WriteTextFile(args.out + "/run_summary.json", text + "\n"); !s.ok()) return fail(s);
+  std::cout << text << "\n";
+  if (poses.empty()) {
+    std::cerr << "localizer run: the localizer never initialised (no GNSS, no --initial-pose, no identified "
+                 "landmarks); poses.csv is empty\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace rl::app

@@ -1,0 +1,311 @@
+#include "localizer/app/run_inputs.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "common/flags.h"
+#include "localizer/radar/aggregation.h"
+#include "localizer/radar/ego_motion_tracker.h"
+#include "localizer/radar/features.h"
+
+namespace rl::app {
+
+StatusOr<SensorSelection> SensorSelection::Parse(const std::string& list) {
+  SensorSelection s{false, false, false, false, false, false};
+  for (const std::string& name : SplitList(list)) {
+    if (name == "all") {
+      s = SensorSelection{};
+    } else if (name == "radar") {
+      s.radar = true;
+    } else if (name == "lidar") {
+      s.lidar = true;
+    } else if (name == "camera") {
+      s.camera = true;
+    } else if (name == "wheel") {
+      s.wheel = true;
+    } else if (name == "imu") {
+      s.imu = true;
+    } else if (name == "gnss") {
+      s.gnss = true;
+    } else {
+      return InvalidArgumentError("--sensors: unknown sensor '" + name +
+                                  "' (expected radar, lidar, camera, wheel, imu, gnss or all)");
+    }
+  }
+  return s;
+}
+
+std::string SensorSelection::ToString() const {
+  std::string out;
+  auto add = [&](bool on, const char* n) {
+    if (!on) return;
+    if (!out.empty()) out += ",";
+    out += n;
+  };
+  add(radar, "radar");
+  add(lidar, "lidar");
+  add(camera, "camera");
+  add(wheel, "wheel");
+  add(imu, "imu");
+  add(gnss, "gnss");
+  return out;
+}
+
+namespace {
+
+slam::TwistSample FromOdometry(const OdometrySample& o, const Eigen::Matrix3d* cov_omega_vx_vy) {
+  slam::TwistSample s;
+  s.t = o.t;
+  s.source = slam::MeasurementSource::kRadar;
+  s.vx_mps = o.vx_mps;
+  s.vy_mps = o.vy_mps;
+  s.yaw_rate_radps = o.yaw_rate_radps;
+  if (cov_omega_vx_vy != nullptr) {
+    s.sigma_yaw_rate_radps = std::sqrt(std::max(0.0, (*cov_omega_vx_vy)(0, 0)));
+    s.sigma_vx_mps = std::sqrt(std::max(0.0, (*cov_omega_vx_vy)(1, 1)));
+    s.sigma_vy_mps = std::sqrt(std::max(0.0, (*cov_omega_vx_vy)(2, 2)));
+  }
+  if (o.status.has_value() && *o.status == OdometryStatus::kPredicted) {
+    // A prediction from the regression (paper Step 4a): trusted less.
+    s.sigma_vx_mps = std::max(s.sigma_vx_mps, 0.2);
+    s.sigma_vy_mps = std::max(s.sigma_vy_mps, 0.2);
+    s.sigma_yaw_rate_radps = std::max(s.sigma_yaw_rate_radps, 0.02);
+  }
+  return s;
+}
+
+// Radar odometry (paper Sec. III-B) over all scans at its output rate.
+Status ComputeRadarOdometry(const io::DriveLog& log, const std::vector<RadarScan>& scans, RunInputs* in,
+                            std::ostream& progress) {
+  radar::RadarOdometryOptions options;
+  radar::RadarOdometry odometry(radar::RadarSensorsFromDrive(log.info()), options);
+  const double period = 1.0 / options.output_rate_hz;
+  size_t next = 0;
+  int rejected = 0;
+  const double t0 = scans.front().t.seconds + options.window_s;
+  const double t1 = scans.back().t.seconds;
+  for (double t = t0; t <= t1 + 1e-9; t += period) {
+    while (next < scans.size() && scans[next].t.seconds <= t) {
+      if (!odometry.AddScan(scans[next]).ok()) ++rejected;
+      ++next;
+    }
+    const radar::OdometryCycle c = odometry.ComputeCycle(Timestamp(t));
+    if (c.status == OdometryStatus::kFailed) continue;
+    OdometrySample o;
+    o.t = c.t;
+    o.yaw_rate_radps = c.motion[0];
+    o.vx_mps = c.motion[1];
+    o.vy_mps = c.motion[2];
+    o.status = c.status;
+    in->radar_odometry.push_back(o);
+    in->twists.push_back(FromOdometry(o, &c.covariance));
+  }
+  in->radar_odometry_computed = true;
+  progress << "run: radar odometry: " << in->radar_odometry.size() << " cycles";
+  if (rejected > 0) progress << " (" << rejected << " scans skipped)";
+  progress << "\n";
+  return Status::Ok();
+}
+
+// Radar features (paper Sec. III-C) on 400 ms windows, compensated with the radar odometry
+// (or the wheel odometry when the radar odometry is absent).
+void ComputeRadarFeatures(const io::DriveLog& log, const std::vector<RadarScan>& scans,
+                          const std::vector<OdometrySample>& motion_samples, const RunInputOptions& options,
+                          RunInputs* in, std::ostream& progress) {
+  radar::MotionStream motion(motion_samples);
+  if (motion.empty()) {
+    in->notes.push_back("radar features: no ego-motion to compensate with; none extracted");
+    return;
+  }
+  radar::AggregationOptions agg;
+  agg.window_s = options.feature_window_s;
+  agg.stride_s = options.feature_stride_s;
+  const radar::FeatureOptions feature_options;
+  const std::vector<Timestamp> ends = radar::WindowEnds(scans.front().t, scans.back().t, agg);
+  size_t begin = 0;
+  for (size_t w = 0; w < ends.size(); ++w) {
+    const Timestamp t_end = ends[w];
+    while (begin < scans.size() && scans[begin].t <= t_end - agg.window_s) ++begin;
+    size_t end = begin;
+    while (end < scans.size() && scans[end].t <= t_end) ++end;
+    const std::vector<RadarScan> window_scans(scans.begin() + begin, scans.begin() + end);
+    const radar::AggregatedWindow window = radar::AggregateWindow(window_scans, log.info(), motion, t_end, agg);
+    if (window.num_static == 0) continue;
+    const radar::FeatureExtraction x = radar::ExtractFeatures(window, feature_options);
+    slam::ObservationBatch batch;
+    batch.t = t_end;
+    batch.source = slam::MeasurementSource::kRadar;
+    for (const radar::RadarFeature& f : x.features) {
+      slam::Observation& o = batch.observations.emplace_back();
+      o.kind = f.kind;
+      if (f.kind == ObservationKind::kPoint) {
+        o.p0_in_vehicle = f.position_in_vehicle;
+      } else {
+        o.p0_in_vehicle = f.segment_in_vehicle.a;
+        o.p1_in_vehicle = f.segment_in_vehicle.b;
+      }
+      o.sigma_m = f.sigma_m;
+    }
+    in->radar_features += static_cast<int>(batch.observations.size());
+    if (!batch.observations.empty()) in->batches.push_back(std::move(batch));
+    if (w % 500 == 0) progress << "run: radar features " << w << "/" << ends.size() << " windows\n";
+  }
+  in->radar_features_computed = true;
+}
+
+slam::MeasurementSource SourceOf(SensorType t) {
+  switch (t) {
+    case SensorType::kLidar: return slam::MeasurementSource::kLidar;
+    case SensorType::kCamera: return slam::MeasurementSource::kCamera;
+    case SensorType::kRadar: return slam::MeasurementSource::kRadar;
+    default: return slam::MeasurementSource::kOther;
+  }
+}
+
+}  // namespace
+
+StatusOr<RunInputs> LoadRunInputs(const io::DriveLog& log, const SensorSelection& sensors,
+                                  const Projection& projection, const RunInputOptions& options,
+                                  std::ostream& progress) {
+  RunInputs in;
+  double t_begin = std::numeric_limits<double>::infinity(), t_end = -t_begin;
+  auto span = [&](Timestamp t) {
+    t_begin = std::min(t_begin, t.seconds);
+    t_end = std::max(t_end, t.seconds);
+  };
+
+  if (sensors.wheel && log.Has(io::Stream::kWheel)) {
+    RL_ASSIGN_OR_RETURN(std::vector<WheelSample> wheel, log.ReadAllWheel());
+    for (const WheelSample& w : wheel) {
+      slam::TwistSample s;
+      s.t = w.t;
+      s.source = slam::MeasurementSource::kWheel;
+      s.vx_mps = w.speed_mps;
+      s.yaw_rate_radps = w.yaw_rate_radps;
+      in.twists.push_back(s);
+      span(w.t);
+    }
+    in.notes.push_back("wheel: " + std::to_string(wheel.size()) + " samples");
+  }
+  if (sensors.imu && log.Has(io::Stream::kImu)) {
+    RL_ASSIGN_OR_RETURN(std::vector<ImuSample> imu, log.ReadAllImu());
+    for (const ImuSample& m : imu) {
+      slam::TwistSample s;
+      s.t = m.t;
+      s.source = slam::MeasurementSource::kImu;
+      s.yaw_rate_radps = m.yaw_rate_radps;
+      in.twists.push_back(s);
+      span(m.t);
+    }
+    in.notes.push_back("imu: " + std::to_string(imu.size()) + " samples");
+  }
+  if (sensors.gnss && log.Has(io::Stream::kGnss)) {
+    RL_ASSIGN_OR_RETURN(std::vector<GnssFix> fixes, log.ReadAllGnss());
+    Eigen::Vector2d antenna = Eigen::Vector2d::Zero();
+    for (const SensorInfo& s : log.info().sensors) {
+      if (s.type == SensorType::kGnss) antenna = s.T_vehicle_sensor.translation();
+    }
+    for (const GnssFix& f : fixes) {
+      RL_ASSIGN_OR_RETURN(Eigen::Vector2d p, projection.Forward(f.position));
+      slam::GnssMeasurement g;
+      g.t = f.t;
+      g.position_in_map = p;
+      g.sigma_m = f.sigma_h_m.value_or(0.0);
+      g.antenna_in_vehicle = antenna;
+      in.gnss.push_back(g);
+      span(f.t);
+    }
+    in.notes.push_back("gnss: " + std::to_string(fixes.size()) + " fixes");
+  }
+  if ((sensors.lidar || sensors.camera) && log.Has(io::Stream::kLandmarks)) {
+    RL_ASSIGN_OR_RETURN(std::vector<LandmarkObservation> obs, log.ReadAllLandmarks());
+    std::map<std::pair<double, int>, slam::ObservationBatch> grouped;
+    for (const LandmarkObservation& o : obs) {
+      const SensorInfo* info = log.info().FindSensor(o.sensor);
+      const SensorType type = info ? info->type : SensorType::kOther;
+      if ((type == SensorType::kLidar && !sensors.lidar) || (type == SensorType::kCamera && !sensors.camera)) continue;
+      if (type != SensorType::kLidar && type != SensorType::kCamera) continue;
+      slam::ObservationBatch& b = grouped[{o.t.seconds, o.sensor.value()}];
+      b.t = o.t;
+      b.source = SourceOf(type);
+      slam::Observation& x = b.observations.emplace_back();
+      x.kind = o.kind;
+      x.p0_in_vehicle = o.p0_in_vehicle;
+      x.p1_in_vehicle = o.p1_in_vehicle;
+      x.sigma_m = o.sigma_m.value_or(0.0);
+      x.landmark_class = o.landmark_class;
+      x.id = o.id;
+      ++in.landmark_observations;
+      span(o.t);
+    }
+    for (auto& [key, b] : grouped) in.batches.push_back(std::move(b));
+    in.notes.push_back("landmarks.csv: " + std::to_string(in.landmark_observations) + " observations used");
+  }
+  if (sensors.radar && log.Has(io::Stream::kRadar)) {
+    std::vector<RadarScan> scans;
+    const bool need_scans = options.odometry_file.empty() || options.features_file.empty();
+    if (need_scans) {
+      progress << "run: reading " << log.PathOf(io::Stream::kRadar) << "\n";
+      RL_ASSIGN_OR_RETURN(scans, log.ReadAllRadar());
+      std::stable_sort(scans.begin(), scans.end(), [](const RadarScan& a, const RadarScan& b) { return a.t < b.t; });
+    }
+    if (!options.odometry_file.empty()) {
+      RL_ASSIGN_OR_RETURN(in.radar_odometry, io::ReadAllOdometry(options.odometry_file));
+      for (const OdometrySample& o : in.radar_odometry) {
+        if (!o.status.has_value() || *o.status != OdometryStatus::kFailed) in.twists.push_back(FromOdometry(o, nullptr));
+      }
+      in.notes.push_back("radar odometry read from " + options.odometry_file);
+    } else if (!scans.empty()) {
+      RL_RETURN_IF_ERROR(ComputeRadarOdometry(log, scans, &in, progress));
+    }
+    if (!options.features_file.empty()) {
+      RL_ASSIGN_OR_RETURN(std::vector<FeatureRecord> features, io::ReadAllFeatures(options.features_file));
+      std::map<double, slam::ObservationBatch> grouped;
+      for (const FeatureRecord& f : features) {
+        slam::ObservationBatch& b = grouped[f.t.seconds];
+        b.t = f.t;
+        b.source = slam::MeasurementSource::kRadar;
+        slam::Observation& o = b.observations.emplace_back();
+        o.kind = f.kind;
+        o.p0_in_vehicle = f.p0_in_vehicle;
+        o.p1_in_vehicle = f.p1_in_vehicle;
+        o.sigma_m = f.sigma_m.value_or(0.0);
+        ++in.radar_features;
+      }
+      for (auto& [t, b] : grouped) in.batches.push_back(std::move(b));
+      in.notes.push_back("radar features read from " + options.features_file);
+    } else if (!scans.empty()) {
+      // Compensate with the radar odometry; without it, with the wheel odometry.
+      std::vector<OdometrySample> motion = in.radar_odometry;
+      if (motion.empty()) {
+        for (const slam::TwistSample& s : in.twists) {
+          if (s.source != slam::MeasurementSource::kWheel || !s.vx_mps) continue;
+          OdometrySample o;
+          o.t = s.t;
+          o.vx_mps = *s.vx_mps;
+          o.yaw_rate_radps = s.yaw_rate_radps.value_or(0.0);
+          motion.push_back(o);
+        }
+      }
+      ComputeRadarFeatures(log, scans, motion, options, &in, progress);
+    }
+    if (!scans.empty()) {
+      span(scans.front().t);
+      span(scans.back().t);
+    }
+    in.notes.push_back("radar: " + std::to_string(in.radar_odometry.size()) + " odometry cycles, " +
+                       std::to_string(in.radar_features) + " features");
+  }
+  std::stable_sort(in.twists.begin(), in.twists.end(),
+                   [](const slam::TwistSample& a, const slam::TwistSample& b) { return a.t < b.t; });
+  std::stable_sort(in.batches.begin(), in.batches.end(),
+                   [](const slam::ObservationBatch& a, const slam::ObservationBatch& b) { return a.t < b.t; });
+  if (!std::isfinite(t_begin)) return InvalidArgumentError(log.dir() + ": none of the selected sensors has data");
+  in.t_begin_s = t_begin;
+  in.t_end_s = t_end;
+  return in;
+}
+
+}  // namespace rl::app

@@ -1,0 +1,52 @@
+#pragma once
+
+// Reads a drive's streams into the inputs of the graph localizer (localizer/slam): wheel and
+// IMU twists, radar odometry twists (computed here with localizer/radar, or read from a file),
+// GNSS fixes projected into the local frame m, radar features (computed or read) and lidar/camera
+// landmark observations grouped by sensor and time. The sensor subset decides what is read.
+
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "common/drive_data.h"
+#include "common/geodesy.h"
+#include "common/status.h"
+#include "localizer/io/drive_log.h"
+#include "localizer/slam/slam_types.h"
+
+namespace rl::app {
+
+struct SensorSelection {
+  bool radar = true, lidar = true, camera = true, wheel = true, imu = true, gnss = true;
+  // "radar,lidar,camera,wheel,imu,gnss" (any subset, any order); "all".
+  static StatusOr<SensorSelection> Parse(const std::string& list);
+  std::string ToString() const;
+};
+
+struct RunInputOptions {
+  std::string odometry_file;   // Radar odometry to use instead of computing it.
+  std::string features_file;   // Radar features to use instead of computing them.
+  double feature_window_s = 0.4;   // Paper Sec. III-C Step 1: 400 ms aggregation.
+  double feature_stride_s = 0.4;   // Non-overlapping windows: no detection is used twice.
+};
+
+struct RunInputs {
+  std::vector<slam::TwistSample> twists;            // Time-ordered, all sources.
+  std::vector<slam::GnssMeasurement> gnss;
+  std::vector<slam::ObservationBatch> batches;      // Time-ordered.
+  std::vector<OdometrySample> radar_odometry;       // What the radar odometry produced.
+  bool radar_odometry_computed = false;
+  bool radar_features_computed = false;
+  int radar_features = 0;
+  int landmark_observations = 0;
+  std::vector<std::string> notes;                   // What was used, what was absent.
+  double t_begin_s = 0.0, t_end_s = 0.0;
+};
+
+StatusOr<RunInputs> LoadRunInputs(const io::DriveLog& log, const SensorSelection& sensors,
+                                  const Projection& projection, const RunInputOptions& options,
+                                  std::ostream& progress);
+
+}  // namespace rl::app
