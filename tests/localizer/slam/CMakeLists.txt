@@ -4,3 +4,4 @@ rl_add_test(slam_association_test SOURCES association_test.cc map_index_test.cc 
 rl_add_test(slam_motion_test SOURCES motion_integrator_test.cc rigid_alignment_test.cc LIBS rl_slam)
 rl_add_test(slam_localizer_test SOURCES graph_localizer_test.cc wrong_association_test.cc
             LIBS rl_slam rl_slam_test_scenes rl_test_helpers)
+rl_add_test(slam_mrclam_test SOURCES mrclam_test.cc LIBS rl_slam rl_io rl_test_helpers)
