@@ -6,6 +6,8 @@ add_library(rl_eval
   # Localization accuracy (Tab. I), its CDF (Fig. 5) and error-coloured path (Fig. 4).
   localization_eval.cc
   localization_eval_plot.cc
+  # Radar odometry residuals (Eq. 4) and the Fig. 6 plot.
+  odometry_eval.cc
 )
 target_include_directories(rl_eval PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rl_eval PUBLIC rl_common Eigen3::Eigen)

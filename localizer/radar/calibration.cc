@@ -318,4 +318,41 @@ Calibration CalibrateOffline(const std::vector<CalibrationObservation>& observat
   return cal;
 }
 
+void AppendCalibrationObservations(const OdometryCycle& cycle,
+                                   std::vector<CalibrationObservation>* out) {
+  if (cycle.status != OdometryStatus::kOk) return;
+  const size_t first_new = out->size();
+  for (size_t w = 0; w < cycle.window.size(); ++w) {
+    const RadarScan& scan = *cycle.window[w].scan;
+    bool seen = false;  // Overlapping windows: the same scan appears in consecutive cycles.
+    for (size_t k = out->size() > 64 ? out->size() - 64 : 0; k < first_new; ++k) {
+      if ((*out)[k].sensor == scan.sensor && (*out)[k].t == scan.t) seen = true;
+    }
+    if (seen) continue;
+    CalibrationObservation ob;
+    ob.sensor = scan.sensor;
+    ob.t = scan.t;
+    for (const InlierRef& ref : cycle.inliers) {
+      if (ref.scan_index != static_cast<int>(w)) continue;
+      const RadarDetection& d = scan.detections[ref.detection_index];
+      ob.azimuth_doppler.emplace_back(d.azimuth_rad, d.doppler_mps);
+    }
+    if (!ob.azimuth_doppler.empty()) out->push_back(std::move(ob));
+  }
+}
+
+void SetReferenceMotion(
+    const std::function<std::optional<Eigen::Vector3d>(Timestamp)>& reference,
+    std::vector<CalibrationObservation>* observations) {
+  std::vector<CalibrationObservation> kept;
+  kept.reserve(observations->size());
+  for (auto& ob : *observations) {
+    const std::optional<Eigen::Vector3d> m = reference(ob.t);
+    if (!m) continue;
+    ob.motion = *m;
+    kept.push_back(std::move(ob));
+  }
+  observations->swap(kept);
+}
+
 }  // namespace rl::radar

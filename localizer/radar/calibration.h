@@ -23,6 +23,8 @@
 //  Offline: the inlier detections of the whole drive (minus the cycles Step 4a flagged) go into
 //          one Ceres problem over all radars with a robust loss.
 
+#include <functional>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -31,6 +33,7 @@
 #include "common/status.h"
 #include "common/time.h"
 #include "localizer/radar/ego_motion.h"
+#include "localizer/radar/ego_motion_tracker.h"
 
 namespace rl::radar {
 
@@ -104,5 +107,17 @@ class OnlineCalibration {
 Calibration CalibrateOffline(const std::vector<CalibrationObservation>& observations,
                              const std::vector<RadarSensor>& initial,
                              const CalibrationOptions& options);
+
+// The inlier detections of an accepted cycle (status ok), one observation per scan of the
+// window; a scan already in `out` (windows overlap) is not added twice. Motion is left zero:
+// set it with SetReferenceMotion.
+void AppendCalibrationObservations(const OdometryCycle& cycle,
+                                   std::vector<CalibrationObservation>* out);
+
+// Sets every observation's motion from `reference` at its scan time; observations without a
+// reference (outside the reference's time span) are removed.
+void SetReferenceMotion(
+    const std::function<std::optional<Eigen::Vector3d>(Timestamp)>& reference,
+    std::vector<CalibrationObservation>* observations);
 
 }  // namespace rl::radar

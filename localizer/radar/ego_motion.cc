@@ -304,7 +304,27 @@ OdrResult FitOdr(const std::vector<Equation>& eqs, const std::vector<int>& idx,
 
 }  // namespace
 
+namespace {
+EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_odo,
+                            const MotionPrior* prior, const EgoMotionOptions& options,
+                            std::vector<InlierRef>* inliers);
+}  // namespace
+
 EgoMotion EstimateEgoMotion(const std::vector<ScanInput>& window, Timestamp t_odo,
+                            const MotionPrior* prior, const EgoMotionOptions& options,
+                            std::vector<InlierRef>* inliers) {
+  EgoMotion result = EstimateWithPrior(window, t_odo, prior, options, inliers);
+  if (!result.ok() && prior != nullptr) {
+    // The prior may be what failed (a wrong v_y or gate after a bad extrapolation): the window
+    // alone, with the 3D plane and no gate, before giving up.
+    EgoMotion alone = EstimateWithPrior(window, t_odo, nullptr, options, inliers);
+    if (alone.ok()) return alone;
+  }
+  return result;
+}
+
+namespace {
+EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_odo,
                             const MotionPrior* prior, const EgoMotionOptions& options,
                             std::vector<InlierRef>* inliers) {
   EgoMotion result;
@@ -405,6 +425,7 @@ EgoMotion EstimateEgoMotion(const std::vector<ScanInput>& window, Timestamp t_od
   }
   return result;
 }
+}  // namespace
 
 EgoMotion EstimateEgoMotionNaive(const std::vector<ScanInput>& window, Timestamp t_odo,
                                  const NaiveEgoMotionOptions& options,

@@ -16,6 +16,7 @@ Status RadarOdometryOptions::Validate() const {
     return InvalidArgumentError("RadarOdometryOptions.window_s must be > 0");
   }
   if (regression_cycles < 2) return InvalidArgumentError("RadarOdometryOptions.regression_cycles must be >= 2");
+  if (min_cycles_for_rate < 2) return InvalidArgumentError("RadarOdometryOptions.min_cycles_for_rate must be >= 2");
   if (!(max_longitudinal_jerk_mps3 > 0.0) || !(max_lateral_jerk_mps3 > 0.0) ||
       !(max_yaw_jerk_radps3 > 0.0)) {
     return InvalidArgumentError("RadarOdometryOptions.max_*_jerk must be > 0");
@@ -86,6 +87,17 @@ bool RadarOdometry::Regress(Timestamp t, Eigen::Vector3d* value, Eigen::Vector3d
   const int n = std::min<int>(options_.regression_cycles, static_cast<int>(accepted_.size()));
   if (n == 0) return false;
   const size_t first = accepted_.size() - n;
+  if (n < options_.min_cycles_for_rate) {  // Too few for a slope: hold the mean.
+    value->setZero();
+    for (size_t i = first; i < accepted_.size(); ++i) *value += accepted_[i].motion / n;
+    rate->setZero();
+    sd->setZero();
+    for (size_t i = first; i < accepted_.size(); ++i) {
+      *sd += (accepted_[i].motion - *value).cwiseAbs2() / std::max(1, n - 1);
+    }
+    *sd = sd->cwiseSqrt();
+    return true;
+  }
   if (n == 1) {
     *value = accepted_.back().motion;
     rate->setZero();
@@ -211,6 +223,32 @@ OdometryCycle RadarOdometry::ComputeCycle(Timestamp t_end) {
   }
   cycle.status = OdometryStatus::kFailed;
   return cycle;
+}
+
+void RunOverScans(RadarOdometry* odometry, const std::vector<RadarScan>& scans,
+                  const RadarOdometryOptions& options,
+                  const std::function<void(const OdometryCycle&)>& on_cycle,
+                  const std::function<void(const Status&)>& on_issue) {
+  if (scans.empty()) return;
+  double t_min = scans.front().t.seconds, t_max = scans.front().t.seconds;
+  for (const auto& s : scans) {
+    if (!s.t.IsFinite()) continue;
+    t_min = std::min(t_min, s.t.seconds);
+    t_max = std::max(t_max, s.t.seconds);
+  }
+  const double dt = 1.0 / options.output_rate_hz;
+  const double t_first = t_min + options.window_s;
+  size_t next = 0;
+  for (int64_t k = 0;; ++k) {
+    const double t_end = t_first + static_cast<double>(k) * dt;
+    if (t_end > t_max + dt) break;
+    while (next < scans.size() && !(scans[next].t.seconds > t_end)) {
+      const Status s = odometry->AddScan(scans[next]);
+      if (!s.ok() && on_issue) on_issue(s);
+      ++next;
+    }
+    on_cycle(odometry->ComputeCycle(Timestamp(t_end)));
+  }
 }
 
 }  // namespace rl::radar

@@ -10,6 +10,7 @@
 // the time sync of Step 1 moves all scans to.
 
 #include <deque>
+#include <functional>
 #include <map>
 #include <vector>
 
@@ -35,6 +36,7 @@ struct RadarOdometryOptions {
   // few cycles; a braking car's jerk reaches about 10 m/s^3.
   int regression_cycles = 10;        // Accepted results in the regression (0.5 s at 20 Hz);
                                      // also the time sync's rates (Step 1).
+  int min_cycles_for_rate = 5;       // Fewer accepted results: no slope (constant motion).
   double max_longitudinal_jerk_mps3 = 10.0;
   double max_lateral_jerk_mps3 = 5.0;
   double max_yaw_jerk_radps3 = 3.0;
@@ -110,5 +112,13 @@ class RadarOdometry {
   double predicting_since_s_ = -1.0;  // T_odo of the first predicted cycle in a row, or -1.
   ScanCheckCounts counts_;
 };
+
+// Runs `odometry` over time-sorted scans at its output rate, from the first full window to
+// the last scan, and hands every cycle to `on_cycle` (its window is valid during the call).
+// Scans that AddScan rejects are reported through `on_issue` (may be empty) and skipped.
+void RunOverScans(RadarOdometry* odometry, const std::vector<RadarScan>& scans,
+                  const RadarOdometryOptions& options,
+                  const std::function<void(const OdometryCycle&)>& on_cycle,
+                  const std::function<void(const Status&)>& on_issue);
 
 }  // namespace rl::radar

@@ -1,0 +1,156 @@
+// `localizer calibrate --drive DIR --out FILE [--reference truth|radar]`: offline calibration of
+// every radar's mounting (beta_j, x_j, y_j) and scale factors (alpha_vD, alpha_thetaS), Step 3b
+// of the paper's Sec. III-B. The radar odometry runs once with drive.json's mountings to select
+// the static detections (its inliers, cycles flagged by Step 4a left out); then all of them go
+// into one Ceres problem against the reference ego-motion at each scan time: truth.csv (linear
+// interpolation) or the radar odometry itself. Writes the calibration file (JSON) and prints
+// the table, with the true mountings beside it when the drive has truth_calibration.json.
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+
+#include "common/flags.h"
+#include "common/json.h"
+#include "localizer/app/commands.h"
+#include "localizer/eval/odometry_eval.h"
+#include "localizer/io/drive_log.h"
+#include "localizer/radar/calibration.h"
+#include "localizer/radar/calibration_json.h"
+#include "localizer/radar/ego_motion_tracker.h"
+
+namespace rl::app {
+
+Status LoadRadarForOdometry(const std::string& drive, io::DriveLog* log,
+                            std::vector<RadarScan>* scans);  // cmd_odometry.cc
+
+namespace {
+
+// truth_calibration.json of a simulated drive: {"sensors": [{"id", "x", "y", "yaw"}, ...]}
+// (also accepts the calibration file format). Empty when absent or unreadable.
+std::vector<radar::RadarSensor> ReadTrueMountings(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) return {};
+  std::stringstream text;
+  text << f.rdbuf();
+  auto v = json::Parse(text.str());
+  if (!v.ok()) return {};
+  const json::Value* sensors = v->Find("sensors");
+  if (sensors == nullptr || !sensors->is_array()) return {};
+  std::vector<radar::RadarSensor> out;
+  for (const auto& s : sensors->as_array()) {
+    const json::Value* id = s.Find("id");
+    const json::Value* yaw = s.Find("yaw");
+    if (id == nullptr || !id->is_number() || yaw == nullptr || !yaw->is_number()) continue;
+    radar::RadarSensor r;
+    r.id = SensorId(static_cast<int32_t>(id->as_number()));
+    r.yaw_rad = yaw->as_number();
+    if (const auto* x = s.Find("x"); x && x->is_number()) r.x_m = x->as_number();
+    if (const auto* y = s.Find("y"); y && y->is_number()) r.y_m = y->as_number();
+    out.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace
+
+int RunCalibrateCommand(int argc, const char* const* argv) {
+  std::string drive, out, reference;
+  FlagParser flags("localizer calibrate",
+                   "Offline radar calibration (Step 3b): mounting yaw, position (needs yaw rate) "
+                   "and the Doppler/azimuth scale factors of every radar from the whole drive, "
+                   "against truth.csv or the radar odometry itself. Writes a calibration file.");
+  flags.AddString("drive", &drive, "drive folder", true);
+  flags.AddString("out", &out, "calibration file to write (JSON)", true);
+  flags.AddString("reference", &reference, "truth | radar (default: truth when truth.csv has vx and yaw_rate, else radar)");
+  bool help = false;
+  const Status parsed = flags.Parse(argc, argv, &help);
+  if (help) {
+    std::cout << flags.Usage();
+    return 0;
+  }
+  auto fail = [](const std::string& m, int code) {
+    std::cerr << "localizer calibrate: " << m << "\n";
+    return code;
+  };
+  if (!parsed.ok()) return fail(parsed.message() + "\n\n" + flags.Usage(), 2);
+  if (!reference.empty() && reference != "truth" && reference != "radar") {
+    return fail("--reference must be truth or radar, is '" + reference + "'", 2);
+  }
+  io::DriveLog log;
+  std::vector<RadarScan> scans;
+  if (Status s = LoadRadarForOdometry(drive, &log, &scans); !s.ok()) return fail(s.ToString(), 1);
+  const std::vector<radar::RadarSensor> nominal = radar::RadarSensorsFromDrive(log.info());
+  auto truth = log.ReadAllTruth();
+  if (!truth.ok()) return fail(truth.status().ToString(), 1);
+  const bool truth_has_motion = !truth->empty() && truth->front().vx_mps && truth->front().yaw_rate_radps;
+  if (reference.empty()) reference = truth_has_motion ? "truth" : "radar";
+  if (reference == "truth" && !truth_has_motion) {
+    return fail(drive + "/truth.csv: no vx/yaw_rate columns (use --reference radar)", 1);
+  }
+
+  radar::RadarOdometryOptions options;
+  radar::RadarOdometry odometry(nominal, options);
+  std::vector<radar::CalibrationObservation> obs;
+  std::vector<OdometrySample> samples;
+  int skipped = 0;
+  radar::RunOverScans(
+      &odometry, scans, options,
+      [&](const radar::OdometryCycle& c) {
+        radar::AppendCalibrationObservations(c, &obs);
+        samples.push_back({c.t, c.motion[1], c.motion[2], c.motion[0], c.status});
+      },
+      [&](const Status&) { ++skipped; });
+  if (reference == "truth") {
+    radar::SetReferenceMotion([&](Timestamp t) { return eval::InterpolateTruthMotion(*truth, t); }, &obs);
+  } else {
+    radar::SetReferenceMotion(
+        [&](Timestamp t) -> std::optional<Eigen::Vector3d> {
+          auto it = std::lower_bound(samples.begin(), samples.end(), t,
+                                     [](const OdometrySample& a, Timestamp v) { return a.t < v; });
+          if (it == samples.begin() || it == samples.end()) return std::nullopt;
+          const auto& a = *(it - 1);
+          const auto& b = *it;
+          if (a.status != OdometryStatus::kOk || b.status != OdometryStatus::kOk) return std::nullopt;
+          const double f = (t - a.t) / std::max(1e-9, b.t - a.t);
+          return Eigen::Vector3d(a.yaw_rate_radps + f * (b.yaw_rate_radps - a.yaw_rate_radps),
+                                 a.vx_mps + f * (b.vx_mps - a.vx_mps), a.vy_mps + f * (b.vy_mps - a.vy_mps));
+        },
+        &obs);
+  }
+  radar::Calibration cal = radar::CalibrateOffline(obs, nominal, radar::CalibrationOptions{});
+  cal.reference = reference;
+  {
+    std::ofstream f(out);
+    f << radar::CalibrationToJsonText(cal);
+    if (!f) return fail(out + ": cannot write", 1);
+  }
+  double rms_w = 0.0;
+  for (const auto& o : obs) rms_w += o.motion[0] * o.motion[0];
+  rms_w = obs.empty() ? 0.0 : std::sqrt(rms_w / obs.size());
+  const auto truth_mountings = ReadTrueMountings(drive + "/truth_calibration.json");
+  std::printf("calibration of %s against %s: %zu scans with static detections, rms yaw rate %.3f rad/s"
+              " (positions need >= %.2f)\n",
+              log.info().name.c_str(), reference.c_str(), obs.size(), rms_w,
+              radar::CalibrationOptions{}.min_yaw_rate_for_position_radps);
+  std::printf("  sensor   yaw deg (nominal%s)     x m      y m   alpha_vD  alpha_thetaS  detections  residual m/s\n",
+              truth_mountings.empty() ? "" : ", true");
+  for (const auto& c : cal.sensors) {
+    double nominal_yaw = 0.0, true_yaw = NAN;
+    for (const auto& n : nominal) if (n.id == c.sensor.id) nominal_yaw = n.yaw_rad;
+    for (const auto& t : truth_mountings) if (t.id == c.sensor.id) true_yaw = t.yaw_rad;
+    std::printf("  %4d   %9.4f (%9.4f", c.sensor.id.value(), c.sensor.yaw_rad * 180 / M_PI,
+                nominal_yaw * 180 / M_PI);
+    if (!truth_mountings.empty()) std::printf(", %9.4f: error %+.4f", true_yaw * 180 / M_PI, (c.sensor.yaw_rad - true_yaw) * 180 / M_PI);
+    std::printf(")  %7.3f%s %7.3f   %7.4f   %7.4f   %8d   %.3f\n", c.sensor.x_m,
+                c.position_estimated ? " " : "*", c.sensor.y_m, c.sensor.alpha_doppler,
+                c.sensor.alpha_azimuth, c.num_detections, c.residual_rms_mps);
+  }
+  std::printf("  (* position held at drive.json: not enough yaw rate)\n  -> %s\n", out.c_str());
+  return 0;
+}
+
+}  // namespace rl::app
