@@ -51,6 +51,7 @@ namespace {
 
 // Parameter block layout: [beta, x, y, alpha_vD, alpha_thetaS].
 enum { kYaw = 0, kX, kY, kAlphaD, kAlphaA, kNumParams };
+constexpr double kMinAlpha = 0.8, kMaxAlpha = 1.2;
 
 // Residual of one detection (normalised by its sigma) for the sensor parameters.
 struct DopplerCalibrationCost {
@@ -129,6 +130,12 @@ void SetConstantParams(bool position, bool alpha_azimuth, double* block,
   if (!alpha_azimuth) fixed.push_back(kAlphaA);
   if (!fixed.empty()) {
     problem->SetManifold(block, new ceres::SubsetManifold(kNumParams, fixed));
+  }
+  // Scale factors are bias corrections of a few percent: bounded, so that a radar whose
+  // detections lie near zero Doppler (side radars) cannot trade its scale for its mounting.
+  for (int k : {kAlphaD, kAlphaA}) {
+    problem->SetParameterLowerBound(block, k, kMinAlpha);
+    problem->SetParameterUpperBound(block, k, kMaxAlpha);
   }
 }
 
