@@ -1,7 +1,7 @@
 # localizer/app: the command-line entry points; the only place in localizer/ that reads flags.
 # Each subcommand is one file; add it with rl_localizer_command(NAME FILE LIBS...), which also
 # defines RL_HAVE_CMD_<NAME> so that commands.cc lists it.
-add_executable(localizer localizer_main.cc commands.cc)
+add_executable(localizer localizer_main.cc commands.cc command_flags.cc)
 target_link_libraries(localizer PRIVATE rl_common)
 
 function(rl_localizer_command name file)

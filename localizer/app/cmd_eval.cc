@@ -11,6 +11,7 @@
 
 #include "common/flags.h"
 #include "common/json.h"
+#include "localizer/app/command_flags.h"
 #include "localizer/app/commands.h"
 #include "localizer/app/run_outputs.h"
 #include "localizer/eval/localization_eval.h"
@@ -50,16 +51,7 @@ int RunEvalCommand(int argc, const char* const* argv) {
   flags.AddString("drive", &drive, "drive folder with truth.csv", true);
   flags.AddString("run", &run, "run folder with poses.csv (and odometry.csv)", true);
   flags.AddString("report", &report, "report folder (created)", true);
-  bool help = false;
-  const Status parsed = flags.Parse(argc, argv, &help);
-  if (help) {
-    std::cout << flags.Usage();
-    return 0;
-  }
-  if (!parsed.ok()) {
-    std::cerr << "localizer eval: " << parsed.message() << "\n\n" << flags.Usage();
-    return 2;
-  }
+  if (const auto exit_code = ParseCommandFlags(flags, "localizer eval", argc, argv)) return *exit_code;
   auto fail = [](const Status& s) {
     std::cerr << "localizer eval: " << s.message() << "\n";
     return 1;

@@ -8,6 +8,7 @@
 
 #include "common/flags.h"
 #include "common/json.h"
+#include "localizer/app/command_flags.h"
 #include "localizer/app/commands.h"
 #include "localizer/eval/feature_eval.h"
 #include "localizer/eval/feature_eval_plot.h"
@@ -28,16 +29,7 @@ int RunEvalFeaturesCommand(int argc, const char* const* argv) {
   flags.AddString("features", &features_path, "features.csv to evaluate", true);
   flags.AddString("report", &report_dir, "folder for report.json, report.txt and eval_map.svg");
   flags.AddDouble("range", &recall_range_m, "recall range around the vehicle (m)");
-  bool help = false;
-  const Status parsed = flags.Parse(argc, argv, &help);
-  if (help) {
-    std::cout << flags.Usage();
-    return 0;
-  }
-  if (!parsed.ok()) {
-    std::cerr << "localizer eval-features: " << parsed.message() << "\n\n" << flags.Usage();
-    return 2;
-  }
+  if (const auto exit_code = ParseCommandFlags(flags, "localizer eval-features", argc, argv)) return *exit_code;
   auto fail = [](const Status& s) {
     std::cerr << "localizer eval-features: " << s.message() << "\n";
     return 1;

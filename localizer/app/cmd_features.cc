@@ -13,6 +13,7 @@
 #include "common/flags.h"
 #include "common/geodesy.h"
 #include "common/json.h"
+#include "localizer/app/command_flags.h"
 #include "localizer/app/commands.h"
 #include "localizer/eval/feature_eval.h"
 #include "localizer/eval/feature_eval_plot.h"
@@ -130,16 +131,7 @@ int RunFeaturesCommand(int argc, const char* const* argv) {
   flags.AddDouble("window", &args.window_s, "aggregation window (s)");
   flags.AddDouble("stride", &args.stride_s, "time between window ends (s)");
   flags.AddDouble("plot-t", &args.plot_t, "window end time for features_window.svg (default: most features)");
-  bool help = false;
-  const Status parsed = flags.Parse(argc, argv, &help);
-  if (help) {
-    std::cout << flags.Usage();
-    return 0;
-  }
-  if (!parsed.ok()) {
-    std::cerr << "localizer features: " << parsed.message() << "\n\n" << flags.Usage();
-    return 2;
-  }
+  if (const auto exit_code = ParseCommandFlags(flags, "localizer features", argc, argv)) return *exit_code;
   auto fail = [](const Status& s) {
     std::cerr << "localizer features: " << s.message() << "\n";
     return 1;

@@ -13,6 +13,7 @@
 
 #include "common/flags.h"
 #include "common/json.h"
+#include "localizer/app/command_flags.h"
 #include "localizer/app/commands.h"
 #include "localizer/app/run_inputs.h"
 #include "localizer/app/run_map.h"
@@ -57,16 +58,7 @@ int RunRunCommand(int argc, const char* const* argv) {
   flags.AddString("odometry", &args.odometry, "radar odometry file (odometry.csv) to use instead of computing it");
   flags.AddString("features", &args.features, "radar features file (features.csv) to use instead of computing them");
   flags.AddBool("quiet", &args.quiet, "no progress output");
-  bool help = false;
-  const Status parsed = flags.Parse(argc, argv, &help);
-  if (help) {
-    std::cout << flags.Usage();
-    return 0;
-  }
-  if (!parsed.ok()) {
-    std::cerr << "localizer run: " << parsed.message() << "\n\n" << flags.Usage();
-    return 2;
-  }
+  if (const auto exit_code = ParseCommandFlags(flags, "localizer run", argc, argv)) return *exit_code;
   auto fail = [](const Status& s) {
     std::cerr << "localizer run: " << s.message() << "\n";
     return 1;

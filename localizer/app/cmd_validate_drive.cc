@@ -7,6 +7,7 @@
 #include <string>
 
 #include "common/flags.h"
+#include "localizer/app/command_flags.h"
 #include "localizer/app/commands.h"
 #include "localizer/io/drive_validation.h"
 
@@ -19,16 +20,7 @@ int RunValidateDriveCommand(int argc, const char* const* argv) {
                    "and sensor, the time span, and the first error of each file with its "
                    "location (file:line: column). Exit code 1 when the drive is not valid.");
   flags.AddString("drive", &drive, "drive folder (with drive.json)", /*required=*/true);
-  bool help = false;
-  const Status parsed = flags.Parse(argc, argv, &help);
-  if (help) {
-    std::cout << flags.Usage();
-    return 0;
-  }
-  if (!parsed.ok()) {
-    std::cerr << "localizer validate-drive: " << parsed.message() << "\n\n" << flags.Usage();
-    return 2;
-  }
+  if (const auto exit_code = ParseCommandFlags(flags, "localizer validate-drive", argc, argv)) return *exit_code;
   const io::DriveValidation validation = io::ValidateDrive(drive);
   std::cout << io::FormatValidationReport(validation);
   if (!validation.ok()) {
