@@ -56,8 +56,11 @@ bool ReadFile(const std::string& path, std::string* out) {
   return true;
 }
 
+// Server faults, timeouts and rate limits pass; so does a token problem (401/403): that is
+// the vehicle's configuration, not the batch's fault, so the batch stays queued until fixed.
 bool IsRetryable(int http_status) {
-  return http_status >= 500 || http_status == 408 || http_status == 429;
+  return http_status >= 500 || http_status == 408 || http_status == 429 || http_status == 401 ||
+         http_status == 403;
 }
 
 }  // namespace
