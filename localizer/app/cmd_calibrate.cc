@@ -15,6 +15,7 @@
 
 #include "common/flags.h"
 #include "common/json.h"
+#include "localizer/app/command_flags.h"
 #include "localizer/app/commands.h"
 #include "localizer/eval/odometry_eval.h"
 #include "localizer/io/drive_log.h"
@@ -66,17 +67,11 @@ int RunCalibrateCommand(int argc, const char* const* argv) {
   flags.AddString("drive", &drive, "drive folder", true);
   flags.AddString("out", &out, "calibration file to write (JSON)", true);
   flags.AddString("reference", &reference, "truth | radar (default: truth when truth.csv has vx and yaw_rate, else radar)");
-  bool help = false;
-  const Status parsed = flags.Parse(argc, argv, &help);
-  if (help) {
-    std::cout << flags.Usage();
-    return 0;
-  }
+  if (const auto exit_code = ParseCommandFlags(flags, "localizer calibrate", argc, argv)) return *exit_code;
   auto fail = [](const std::string& m, int code) {
     std::cerr << "localizer calibrate: " << m << "\n";
     return code;
   };
-  if (!parsed.ok()) return fail(parsed.message() + "\n\n" + flags.Usage(), 2);
   if (!reference.empty() && reference != "truth" && reference != "radar") {
     return fail("--reference must be truth or radar, is '" + reference + "'", 2);
   }

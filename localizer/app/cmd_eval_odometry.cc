@@ -13,6 +13,7 @@
 
 #include "common/flags.h"
 #include "common/json.h"
+#include "localizer/app/command_flags.h"
 #include "localizer/app/commands.h"
 #include "localizer/eval/odometry_eval.h"
 #include "localizer/io/drive_log.h"
@@ -55,17 +56,11 @@ int RunEvalOdometryCommand(int argc, const char* const* argv) {
   flags.AddString("drive", &drive, "drive folder with truth.csv", true);
   flags.AddString("odometry", &odometry_file, "odometry.csv to evaluate", true);
   flags.AddString("report", &report, "report folder (created if needed)", true);
-  bool help = false;
-  const Status parsed = flags.Parse(argc, argv, &help);
-  if (help) {
-    std::cout << flags.Usage();
-    return 0;
-  }
+  if (const auto exit_code = ParseCommandFlags(flags, "localizer eval-odometry", argc, argv)) return *exit_code;
   auto fail = [](const std::string& m, int code) {
     std::cerr << "localizer eval-odometry: " << m << "\n";
     return code;
   };
-  if (!parsed.ok()) return fail(parsed.message() + "\n\n" + flags.Usage(), 2);
   auto log = io::DriveLog::Open(drive);
   if (!log.ok()) return fail(log.status().ToString(), 1);
   auto truth = log->ReadAllTruth();

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "common/flags.h"
+#include "localizer/app/command_flags.h"
 #include "localizer/app/commands.h"
 #include "localizer/io/drive_log.h"
 #include "localizer/radar/calibration.h"
@@ -160,17 +161,11 @@ int RunOdometryCommand(int argc, const char* const* argv) {
   flags.AddDouble("rate", &rate_hz, "output rate (Hz)");
   flags.AddDouble("window", &window_s, "window length (s); must exceed the radars' scan period");
   flags.AddBool("quiet", &quiet, "do not print skipped-input messages");
-  bool help = false;
-  const Status parsed = flags.Parse(argc, argv, &help);
-  if (help) {
-    std::cout << flags.Usage();
-    return 0;
-  }
+  if (const auto exit_code = ParseCommandFlags(flags, "localizer odometry", argc, argv)) return *exit_code;
   auto fail = [](const std::string& m, int code) {
     std::cerr << "localizer odometry: " << m << "\n";
     return code;
   };
-  if (!parsed.ok()) return fail(parsed.message() + "\n\n" + flags.Usage(), 2);
   if (method != "kellner" && method != "naive") return fail("--method must be kellner or naive, is '" + method + "'", 2);
   if (!calibrate.empty() && calibrate != "online" && calibrate != "offline") {
     return fail("--calibrate must be online or offline, is '" + calibrate + "'", 2);
