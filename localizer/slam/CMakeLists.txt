@@ -8,6 +8,7 @@ add_library(rl_slam
   association.cc
   motion_integrator.cc
   rigid_alignment.cc
+  map_alignment.cc
   sliding_window_graph.cc
   graph_localizer.cc
   graph_localizer_association.cc

@@ -22,7 +22,10 @@ Status GraphLocalizerOptions::Validate() const {
                    gnss_default_sigma_m,
                    gnss_min_sigma_m, map_search_radius_m, map_consistency_chi2, initial_pose_sigma_m,
                    initial_pose_sigma_yaw_rad, init_gnss_window_s, init_landmark_window_s,
-                   divergence_distance_m, identified_outlier_distance_m, new_landmark_min_chi2}) {
+                   divergence_distance_m, identified_outlier_distance_m, new_landmark_min_chi2,
+                   map_support_window_s, map_support_chi2, init_map_window_s, init_map_min_radius_m,
+                   init_map_max_sigma_m, map_alignment.yaw_step_rad, map_alignment.bin_m,
+                   map_alignment.max_range_m, map_alignment.inlier_distance_m, map_alignment.ambiguity_ratio}) {
     if (!(v > 0.0) || !std::isfinite(v)) {
       return InvalidArgumentError("graph localizer: sigmas, radii, windows and thresholds must be positive");
     }
@@ -31,8 +34,11 @@ Status GraphLocalizerOptions::Validate() const {
     return InvalidArgumentError("graph localizer: range-dependent sigmas must be >= 0");
   }
   if (min_observations_for_map < 1 || confirm_observations < 1 || init_gnss_min_fixes < 2 ||
-      divergence_consecutive < 1) {
-    return InvalidArgumentError("graph localizer: counts must be >= 1 (init_gnss_min_fixes >= 2)");
+      divergence_consecutive < 1 || map_support_min_landmarks < 1 ||
+      divergence_consecutive_with_map_support < divergence_consecutive) {
+    return InvalidArgumentError(
+        "graph localizer: counts must be >= 1 (init_gnss_min_fixes >= 2, divergence_consecutive_with_map_support >= "
+        "divergence_consecutive)");
   }
   if (local_gate_floor_m < 0 || local_gate_drift_mps < 0) {
     return InvalidArgumentError("graph localizer: local_gate_floor_m and local_gate_drift_mps must be >= 0");
@@ -77,6 +83,13 @@ void GraphLocalizer::AddObservations(const ObservationBatch& batch) {
   }
   while (!id_history_.empty() && batch.t - id_history_.front().t > options_.init_landmark_window_s) {
     id_history_.pop_front();
+  }
+  if (!initialised_ && map_ && options_.init_from_map) {
+    init_batches_.push_back(batch);
+    init_batches_fresh_ = true;
+    while (!init_batches_.empty() && batch.t - init_batches_.front().t > options_.init_map_window_s) {
+      init_batches_.pop_front();
+    }
   }
   pending_batches_.push_back(batch);
 }
@@ -153,8 +166,15 @@ std::optional<GraphLocalizer::Output> GraphLocalizer::Update(Timestamp t) {
   summary_.marginalised_poses = graph_.num_marginalised_poses();
   if (auto cov = graph_.PoseCovariance(node)) newest_covariance_ = *cov;
 
-  // Recovery after a jump: the estimate and the absolute sensors disagree for a while.
-  if (gnss_far_count_ >= options_.divergence_consecutive || id_far_count_ >= options_.divergence_consecutive) {
+  // Recovery after a jump: the estimate and the absolute sensors disagree for a while, and the
+  // map does not back the estimate (GNSS multipath while the landmarks agree is no jump).
+  if (gnss_far_count_ > 0 && MapSupports(t)) {
+    summary_.gnss_far_fixes_map_supported += gnss_far_count_;
+    gnss_far_count_ = 0;
+  }
+  if (gnss_far_count_ >= options_.divergence_consecutive ||
+      gnss_far_supported_count_ >= options_.divergence_consecutive_with_map_support ||
+      id_far_count_ >= options_.divergence_consecutive) {
     Reinitialize(t);
   }
   Output out;
@@ -185,10 +205,12 @@ void GraphLocalizer::AttachGnss(NodeId node, const SE2& T_map_node) {
     const double sigma = std::max(options_.gnss_min_sigma_m, g.sigma_m > 0.0 ? g.sigma_m : options_.gnss_default_sigma_m);
     const double innovation_m = (T_map_node * antenna_in_node - g.position_in_map).norm();
     if (innovation_m > std::max(options_.divergence_distance_m, 5.0 * sigma)) {
-      if (gnss_far_count_ == 0) far_since_ = g.t;
+      if (gnss_far_count_ == 0 && gnss_far_supported_count_ == 0) far_since_ = g.t;
       ++gnss_far_count_;
+      ++gnss_far_supported_count_;
     } else {
       gnss_far_count_ = 0;
+      gnss_far_supported_count_ = 0;
     }
     graph_.AddGlobalPosition(node, g.position_in_map, antenna_in_node, sigma);
   }

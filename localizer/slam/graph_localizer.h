@@ -24,6 +24,7 @@
 #include "common/se2.h"
 #include "common/status.h"
 #include "localizer/slam/association.h"
+#include "localizer/slam/map_alignment.h"
 #include "localizer/slam/map_index.h"
 #include "localizer/slam/motion_integrator.h"
 #include "localizer/slam/slam_types.h"
@@ -76,18 +77,34 @@ struct GraphLocalizerOptions {
   double init_gnss_min_travel_m = 15.0;  // Heading from GNSS needs this much displacement.
   int init_gnss_min_fixes = 5;
   double init_landmark_window_s = 5.0;
+  // Before the vehicle has travelled enough for a GNSS heading: align the point observations
+  // of the last init_map_window_s to the map within max(init_map_min_radius_m, 3 sigma) of the
+  // newest GNSS fix (map_alignment.h). Covers the drive from its first fix, standing included.
+  bool init_from_map = true;
+  double init_map_window_s = 0.15;
+  double init_map_min_radius_m = 5.0;
+  double init_map_max_sigma_m = 0.3;     // Only observations this precise take part (not camera ranges).
+  MapAlignmentOptions map_alignment;
 
   // Divergence: this many consecutive GNSS fixes (or identified observations) farther than
   // divergence_distance_m and 5 sigma from the estimate -> re-initialise.
   double divergence_distance_m = 5.0;
   int divergence_consecutive = 10;
+  // GNSS multipath is not a divergence: while at least map_support_min_landmarks map-associated
+  // landmark states seen in the last map_support_window_s agree with the map (chi2 below
+  // map_support_chi2 after the solve), far GNSS fixes count only towards the much longer
+  // divergence_consecutive_with_map_support (a consistent wrong association still recovers).
+  int map_support_min_landmarks = 3;
+  double map_support_window_s = 2.0;
+  double map_support_chi2 = 9.21;
+  int divergence_consecutive_with_map_support = 150;  // 30 s of 5 Hz fixes.
   double identified_outlier_distance_m = 1.5;
 
   Status Validate() const;
 };
 
 struct GraphLocalizerSummary {
-  std::string initialised_by = "none";   // "initial_pose", "gnss", "landmark_ids", "identity".
+  std::string initialised_by = "none";   // "initial_pose", "gnss", "landmark_ids", "map", "identity".
   std::optional<Timestamp> initialised_at;
   int updates = 0;
   int nodes = 0;
@@ -95,6 +112,7 @@ struct GraphLocalizerSummary {
   int solver_iterations = 0;
   int marginalised_poses = 0;
   int reinitialisations = 0;
+  int gnss_far_fixes_map_supported = 0;  // Far from the estimate while the map agreed (multipath).
   int observations = 0;                  // Given.
   int observations_associated = 0;       // To an existing landmark state.
   int observations_new_landmark = 0;
@@ -150,6 +168,7 @@ class GraphLocalizer {
   std::optional<SE2> AlignGnss(Timestamp t, double* sigma_m, double* sigma_yaw) const;
   std::optional<SE2> AlignGnssSince(Timestamp t, Timestamp since, std::optional<double> yaw_hint, double* sigma_m,
                                     double* sigma_yaw) const;
+  std::optional<SE2> AlignToMapNearGnss(Timestamp t);
   std::optional<SE2> AlignIdentified(Timestamp t,
                                      Timestamp since = Timestamp(-std::numeric_limits<double>::infinity())) const;
   NodeId CreateNode(Timestamp t);
@@ -157,6 +176,7 @@ class GraphLocalizer {
   void AttachObservations(NodeId node, const SE2& T_map_node, const Eigen::Matrix3d& pose_cov);
   void AssociateToMap(const Eigen::Matrix3d& pose_cov);
   void CheckMapConsistency();
+  bool MapSupports(Timestamp t) const;
   void RefreshLandmarkStates();
   void OnLandmarksLeft(const std::vector<LandmarkStateId>& ids);
   void Reactivate(LandmarkState& s);
@@ -184,12 +204,15 @@ class GraphLocalizer {
   std::vector<ObservationBatch> pending_batches_;
   std::deque<GnssMeasurement> gnss_history_;      // For (re-)initialisation.
   std::deque<IdentifiedSighting> id_history_;
+  std::deque<ObservationBatch> init_batches_;    // Before initialisation, for AlignToMapNearGnss.
+  bool init_batches_fresh_ = false;
 
   bool initialised_ = false;
   Eigen::Matrix3d newest_covariance_ = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d last_motion_covariance_ = Eigen::Matrix3d::Zero();
   Timestamp far_since_;
-  int gnss_far_count_ = 0;
+  int gnss_far_count_ = 0;              // Consecutive far fixes without map support.
+  int gnss_far_supported_count_ = 0;    // Consecutive far fixes, map support or not.
   int id_far_count_ = 0;
   std::optional<Timestamp> last_node_t_;
 };

@@ -26,12 +26,44 @@ bool GraphLocalizer::TryInitialize(Timestamp t) {
     StartAt(t, *T, Eigen::Vector3d(0.09, 0.09, 0.01).asDiagonal(), "landmark_ids");
     return true;
   }
+  if (auto T = AlignToMapNearGnss(t)) {
+    StartAt(t, *T, Eigen::Vector3d(0.09, 0.09, 0.0009).asDiagonal(), "map");
+    return true;
+  }
   if (!map_ && !options_.expect_gnss) {
     // Mapping without any absolute reference: the map frame is the first pose.
     StartAt(t, SE2(), Eigen::Vector3d(1e-6, 1e-6, 1e-8).asDiagonal(), "identity");
     return true;
   }
   return false;
+}
+
+std::optional<SE2> GraphLocalizer::AlignToMapNearGnss(Timestamp t) {
+  if (!map_ || !options_.init_from_map || gnss_history_.empty() || !init_batches_fresh_) return std::nullopt;
+  init_batches_fresh_ = false;
+  const GnssMeasurement& g = gnss_history_.back();
+  const double sigma = std::max(options_.gnss_min_sigma_m, g.sigma_m > 0.0 ? g.sigma_m : options_.gnss_default_sigma_m);
+  // The antenna's lever arm is unknown in direction until the heading is: widen the radius.
+  const double radius = std::max(options_.init_map_min_radius_m, 3.0 * sigma) + g.antenna_in_vehicle.norm();
+  std::vector<AlignmentObservation> observations;
+  for (const ObservationBatch& b : init_batches_) {
+    const SE2 T_odom_vehicle = motion_.OdomPoseAt(b.t);
+    for (const Observation& o : b.observations) {
+      if (o.kind != ObservationKind::kPoint || ObservationSigma(b.source, o) > options_.init_map_max_sigma_m) continue;
+      AlignmentObservation a;
+      a.p_in_odom = T_odom_vehicle * o.p0_in_vehicle;
+      a.classes = o.landmark_class ? std::vector<LandmarkClass>{*o.landmark_class}
+                                   : std::vector<LandmarkClass>{LandmarkClass::kPole, LandmarkClass::kTree,
+                                                                LandmarkClass::kCorner};
+      observations.push_back(a);
+    }
+  }
+  // The fix is at g.t; the vehicle has moved little since (a few hundred ms at most).
+  const auto a = AlignToMap(observations, motion_.OdomPoseAt(g.t), g.position_in_map, radius, *map_,
+                            options_.map_alignment);
+  if (!a) return std::nullopt;
+  init_batches_.clear();
+  return a->T_map_odom * motion_.OdomPoseAt(t);
 }
 
 void GraphLocalizer::StartAt(Timestamp t, const SE2& T_map_vehicle, const Eigen::Matrix3d& covariance,
@@ -44,6 +76,7 @@ void GraphLocalizer::StartAt(Timestamp t, const SE2& T_map_vehicle, const Eigen:
   newest_covariance_ = covariance;
   last_motion_covariance_.setZero();
   gnss_far_count_ = 0;
+  gnss_far_supported_count_ = 0;
   id_far_count_ = 0;
   ++summary_.nodes;
   if (!initialised_ && !summary_.initialised_at.has_value()) {
@@ -113,7 +146,8 @@ void GraphLocalizer::Reinitialize(Timestamp t) {
   const double yaw_now = graph_.Pose(*graph_.Newest()).yaw();
   double sigma_m = 0.0, sigma_yaw = 0.0;
   std::optional<SE2> T;
-  if (gnss_far_count_ >= options_.divergence_consecutive) {
+  if (gnss_far_count_ >= options_.divergence_consecutive ||
+      gnss_far_supported_count_ >= options_.divergence_consecutive_with_map_support) {
     T = AlignGnssSince(t, far_since_, yaw_now, &sigma_m, &sigma_yaw);
   } else if (auto Ti = AlignIdentified(t, far_since_)) {
     T = Ti;
@@ -121,6 +155,7 @@ void GraphLocalizer::Reinitialize(Timestamp t) {
     sigma_yaw = 0.1;
   }
   gnss_far_count_ = 0;
+  gnss_far_supported_count_ = 0;
   id_far_count_ = 0;
   if (!T) return;
   ++summary_.reinitialisations;

@@ -50,6 +50,8 @@ SlamScene MakeStadiumScene(const SlamSceneOptions& o) {
   const double lap = 2.0 * (o.straight_m + turn);
   SE2 P(0.0, 0.0, 0.0);
   int pole_id = 0;
+  std::mt19937 jitter_rng(o.seed + 1000);  // Apart from `rng`: jitter leaves the noise draws as they were.
+  std::uniform_real_distribution<double> jitter(-o.pole_jitter_m, o.pole_jitter_m);
   for (double a = 0.0; a < lap; a += 0.5) {
     if (std::fmod(a, o.pole_spacing_m) < 0.5) {
       for (double side : {-1.0, 1.0}) {
@@ -57,7 +59,9 @@ SlamScene MakeStadiumScene(const SlamSceneOptions& o) {
         LocalMapLandmark lm;
         lm.id = "pole_" + std::to_string(pole_id++);
         lm.landmark_class = LandmarkClass::kPole;
-        lm.points_m = {P * Eigen::Vector2d(0.0, side * o.pole_offset_m)};
+        Eigen::Vector2d offset(0.0, side * o.pole_offset_m);
+        if (o.pole_jitter_m > 0.0) offset += Eigen::Vector2d(jitter(jitter_rng), jitter(jitter_rng));
+        lm.points_m = {P * offset};
         lm.sigma_m = 0.05;
         scene.map.push_back(lm);
       }

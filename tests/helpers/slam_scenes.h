@@ -25,6 +25,8 @@ struct SlamSceneOptions {
   double turn_radius_m = 25.0;
   double pole_spacing_m = 12.0;
   double pole_offset_m = 6.0;        // Lateral offset of the pole rows from the path.
+  double pole_jitter_m = 0.0;        // Uniform +- jitter of each pole (along and across): breaks the
+                                     // regular spacing that makes a global alignment ambiguous.
   double wall_offset_m = 11.0;       // Walls along the straights.
   double sensor_range_m = 40.0;
   double detection_probability = 0.85;

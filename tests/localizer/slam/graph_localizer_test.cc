@@ -40,6 +40,7 @@ TEST_P(LocalizerSeedTest, InitialisesFromGnssWithoutAnInitialPose) {
   const auto scene = MakeStadiumScene(so);
   GraphLocalizerOptions o;
   o.expect_gnss = true;
+  o.init_from_map = false;  // The GNSS rigid fit after 15 m of travel.
   GraphLocalizer loc(o);
   loc.SetMap(scene.map);
   const auto r = RunScene(scene, &loc, true, true, true);
@@ -49,6 +50,51 @@ TEST_P(LocalizerSeedTest, InitialisesFromGnssWithoutAnInitialPose) {
   std::vector<double> late(r.position_errors_m.end() - 100, r.position_errors_m.end());
   std::sort(late.begin(), late.end());
   EXPECT_LT(late[68], 0.2);
+}
+
+TEST_P(LocalizerSeedTest, InitialisesFromTheMapAtTheFirstGnssFix) {
+  SlamSceneOptions so;
+  so.seed = GetParam();
+  so.duration_s = 20.0;
+  so.pole_jitter_m = 2.0;
+  const auto scene = MakeStadiumScene(so);
+  GraphLocalizerOptions o;
+  o.expect_gnss = true;
+  GraphLocalizer loc(o);
+  loc.SetMap(scene.map);
+  const auto r = RunScene(scene, &loc, true, true, true);
+  EXPECT_EQ(loc.summary().initialised_by, "map");
+  ASSERT_TRUE(loc.summary().initialised_at.has_value());
+  EXPECT_LT(loc.summary().initialised_at->seconds, 1.5);  // GNSS alone needs 15 m = 1.9 s of travel.
+  ASSERT_FALSE(r.poses.empty());
+  EXPECT_LT(r.max_error_m, 0.5);
+}
+
+// GNSS fixes 8 m off for 20 s (claimed sigma 1 m) while the poles agree with the map.
+TEST_P(LocalizerSeedTest, GnssMultipathDoesNotReinitialiseWhileTheMapAgrees) {
+  SlamSceneOptions so;
+  so.seed = GetParam();
+  so.duration_s = 60.0;
+  auto scene = MakeStadiumScene(so);
+  for (GnssMeasurement& g : scene.gnss) {
+    if (g.t.seconds >= 25.0 && g.t.seconds < 45.0) g.position_in_map += Eigen::Vector2d(6.0, 5.0);
+  }
+  for (const bool map_support : {true, false}) {
+    GraphLocalizerOptions o;
+    o.initial_pose = scene.truth.front().T_map_vehicle;
+    if (!map_support) o.map_support_min_landmarks = 1000000;  // The plain GNSS divergence test.
+    GraphLocalizer loc(o);
+    loc.SetMap(scene.map);
+    const auto r = RunScene(scene, &loc, true, true, true);
+    if (map_support) {
+      EXPECT_EQ(loc.summary().reinitialisations, 0);
+      EXPECT_GE(loc.summary().gnss_far_fixes_map_supported, 10);
+      EXPECT_LT(r.median_error_m, 0.3);
+      EXPECT_LT(r.max_error_m, 1.0);  // The Cauchy-weighted fixes still pull a little in the turns.
+    } else {
+      EXPECT_GE(loc.summary().reinitialisations, 1);  // What the map support prevents.
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, LocalizerSeedTest, ::testing::Values(11u, 12u));
