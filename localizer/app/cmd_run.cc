@@ -1,10 +1,13 @@
-// `localizer run --drive DIR --out DIR [--map FILE|none] [--sensors LIST] [--initial-pose E,N,YAW]`:
-// graph-based localization (or, without a map, SLAM) of a drive, paper Sec. III-A. Writes
-// poses.csv (20 Hz, with covariance), odometry.csv (when the radar odometry runs),
-// landmarks.geojson (landmark states with their map association, and the new ones) and
-// run_summary.json, and prints the summary.
+// `localizer run --drive DIR --out DIR [--map FILE|http://HOST:PORT|none] [--sensors LIST]
+// [--initial-pose E,N,YAW]`: graph-based localization (or, without a map, SLAM) of a drive, paper
+// Sec. III-A. Writes poses.csv (20 Hz, with covariance), odometry.csv (when the radar odometry
+// runs), landmarks.geojson (landmark states with their map association, and the new ones) and
+// run_summary.json, and prints the summary. With a map server (`--map http://...`) the map comes
+// from its tiles around the vehicle and the observations of the drive go back to it
+// (run_fleet.h).
 
 #include <chrono>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <iostream>
@@ -15,6 +18,7 @@
 #include "common/json.h"
 #include "localizer/app/command_flags.h"
 #include "localizer/app/commands.h"
+#include "localizer/app/run_fleet.h"
 #include "localizer/app/run_inputs.h"
 #include "localizer/app/run_map.h"
 #include "localizer/app/run_outputs.h"
@@ -29,7 +33,17 @@ struct RunArgs {
   int64_t window = 40;
   double rate_hz = 20.0;
   bool quiet = false;
+  // Map service (--map http://...).
+  std::string map_cache, queue_dir, vehicle_id = "vehicle", drive_id, token;
+  bool push = false, no_push = false;
+  double map_wait_s = 10.0, flush_timeout_s = 10.0;
 };
+
+bool IsHttpUrl(const std::string& s) { return s.rfind("http://", 0) == 0; }
+
+double UnixNowS() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
 
 double ThreadCpuMs() {
   timespec ts;
@@ -49,8 +63,9 @@ int RunRunCommand(int argc, const char* const* argv) {
   flags.AddString("drive", &args.drive, "drive folder (rl-drive/1)", true);
   flags.AddString("out", &args.out, "output folder (created)", true);
   flags.AddString("map", &args.map,
-                  "prior map: drive-log GeoJSON or map database (*.sqlite); default: the drive's map; "
-                  "'none': mapping mode");
+                  "prior map: drive-log GeoJSON, map database (*.sqlite), or a map server http://HOST:PORT "
+                  "(tiles around the vehicle, disk cache; observations pushed back); default: the drive's "
+                  "map; 'none': mapping mode");
   flags.AddString("sensors", &args.sensors, "sensors to use: any of radar,lidar,camera,wheel,imu,gnss, or all");
   flags.AddString("initial-pose", &args.initial_pose, "E,N,YAW: initial pose in the local frame (m, m, rad)");
   flags.AddInt("window", &args.window, "sliding window length P (poses)");
@@ -58,6 +73,15 @@ int RunRunCommand(int argc, const char* const* argv) {
   flags.AddString("odometry", &args.odometry, "radar odometry file (odometry.csv) to use instead of computing it");
   flags.AddString("features", &args.features, "radar features file (features.csv) to use instead of computing them");
   flags.AddBool("quiet", &args.quiet, "no progress output");
+  flags.AddString("map-cache", &args.map_cache, "tile cache folder for --map http:// (default: OUT/map_cache)");
+  flags.AddDouble("map-wait", &args.map_wait_s, "seconds to wait for the map server before the first cycle");
+  flags.AddBool("push", &args.push, "push observation batches to the map server (default with --map http://)");
+  flags.AddBool("no-push", &args.no_push, "do not push observations");
+  flags.AddString("queue-dir", &args.queue_dir, "on-disk upload queue (default: OUT/upload_queue)");
+  flags.AddString("vehicle-id", &args.vehicle_id, "vehicle id in the observation batches");
+  flags.AddString("drive-id", &args.drive_id, "drive id in the observation batches (default: the drive's name)");
+  flags.AddString("token", &args.token, "vehicle bearer token (default: $RL_VEHICLE_TOKEN)");
+  flags.AddDouble("flush-timeout", &args.flush_timeout_s, "seconds to wait at the end for the upload queue");
   if (const auto exit_code = ParseCommandFlags(flags, "localizer run", argc, argv)) return *exit_code;
   auto fail = [](const Status& s) {
     std::cerr << "localizer run: " << s.message() << "\n";
@@ -65,6 +89,16 @@ int RunRunCommand(int argc, const char* const* argv) {
   };
   if (!(args.rate_hz >= 10.0 && args.rate_hz <= 1000.0)) {
     return fail(InvalidArgumentError("--rate must be in [10, 1000] Hz (poses.csv needs >= 10 Hz)"));
+  }
+  const bool http_map = IsHttpUrl(args.map);
+  if (args.push && args.no_push) return fail(InvalidArgumentError("--push and --no-push contradict each other"));
+  if (args.push && !http_map) return fail(InvalidArgumentError("--push needs --map http://HOST:PORT"));
+  if (!(args.map_wait_s >= 0.0 && args.map_wait_s <= 600.0) ||
+      !(args.flush_timeout_s >= 0.0 && args.flush_timeout_s <= 3600.0)) {
+    return fail(InvalidArgumentError("--map-wait must be in [0, 600] s and --flush-timeout in [0, 3600] s"));
+  }
+  if (args.token.empty()) {
+    if (const char* env = std::getenv("RL_VEHICLE_TOKEN")) args.token = env;
   }
   static std::ostream null_stream(nullptr);
   std::ostream& progress = args.quiet ? null_stream : std::cerr;
@@ -89,7 +123,9 @@ int RunRunCommand(int argc, const char* const* argv) {
   std::string map_path = args.map;
   if (map_path.empty() && log->MapPath()) map_path = *log->MapPath();
   RunMap map;
-  if (!map_path.empty() && map_path != "none") {
+  if (http_map) {
+    // Connected below, once the inputs tell where the drive starts.
+  } else if (!map_path.empty() && map_path != "none") {
     auto m = LoadRunMap(map_path, **projection);
     if (!m.ok()) return fail(m.status());
     map = std::move(*m);
@@ -107,6 +143,34 @@ int RunRunCommand(int argc, const char* const* argv) {
   if (!inputs.ok()) return fail(inputs.status());
   for (const std::string& n : inputs->notes) progress << "run: " << n << "\n";
   options.expect_gnss = !inputs->gnss.empty();
+  std::unique_ptr<FleetLink> fleet;
+  if (http_map) {
+    FleetLinkOptions fo;
+    fo.map_url = args.map;
+    fo.map_cache_dir = args.map_cache.empty() ? args.out + "/map_cache" : args.map_cache;
+    fo.push = !args.no_push;
+    fo.queue_dir = args.queue_dir.empty() ? args.out + "/upload_queue" : args.queue_dir;
+    fo.vehicle_id = args.vehicle_id;
+    fo.drive_id = args.drive_id;
+    fo.vehicle_token = args.token;
+    fo.startup_wait_s = args.map_wait_s;
+    fo.flush_timeout_s = args.flush_timeout_s;
+    // Drive times are on an arbitrary clock (drive-log spec): unix times as they are, others are
+    // placed so that the drive ends now.
+    fo.unix_offset_s = inputs->t_begin_s > 1e9 ? 0.0 : UnixNowS() - inputs->t_end_s;
+    // Where to fetch tiles first: the initial pose, else the first GNSS fix, else the origin.
+    SE2 start;
+    if (options.initial_pose) {
+      start = *options.initial_pose;
+    } else if (!inputs->gnss.empty()) {
+      start = SE2(inputs->gnss.front().position_in_map, 0.0);
+    }
+    auto link = FleetLink::Start(fo, *log, **projection, *sensors, start, progress);
+    if (!link.ok()) return fail(link.status());
+    fleet = std::move(*link);
+    map.source = args.map;
+    map.landmarks = fleet->map();
+  }
   auto localizer = slam::GraphLocalizer::Create(options);
   if (!localizer.ok()) return fail(localizer.status());
   (*localizer)->SetMap(map.landmarks);
@@ -117,7 +181,7 @@ int RunRunCommand(int argc, const char* const* argv) {
 
   // Feed the streams in time order; update the graph on a fixed tick.
   std::vector<PoseEstimate> poses;
-  std::vector<double> update_wall_ms, update_cpu_ms;
+  std::vector<double> update_wall_ms, update_cpu_ms, fleet_wall_ms;
   size_t it = 0, ig = 0, ib = 0;
   const double period = 1.0 / args.rate_hz;
   const double duration = inputs->t_end_s - inputs->t_begin_s;
@@ -133,6 +197,11 @@ int RunRunCommand(int argc, const char* const* argv) {
     const auto out = (*localizer)->Update(Timestamp(t));
     const double cpu = ThreadCpuMs() - c0;
     const double wall = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - w0).count();
+    if (fleet) {
+      const auto f0 = std::chrono::steady_clock::now();
+      fleet->OnCycle(t, out, **localizer, progress);
+      fleet_wall_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - f0).count());
+    }
     if (!out) continue;
     if (out->from_graph) {
       update_wall_ms.push_back(wall);
@@ -151,6 +220,8 @@ int RunRunCommand(int argc, const char* const* argv) {
     }
   }
 
+  if (fleet) fleet->Finish(inputs->t_end_s, **localizer, progress);
+
   // Outputs.
   if (Status s = io::WriteAllPoses(args.out + "/poses.csv", poses); !s.ok()) return fail(s);
   if (!inputs->radar_odometry.empty()) {
@@ -168,7 +239,12 @@ int RunRunCommand(int argc, const char* const* argv) {
   summary["drive"] = log->info().name;
   summary["sensors"] = sensors->ToString();
   summary["map"] = map_path.empty() || map_path == "none" ? json::Value(nullptr) : json::Value(map_path);
-  summary["map_landmarks"] = static_cast<int64_t>(map.landmarks.size());
+  summary["map_landmarks"] = static_cast<int64_t>(fleet ? fleet->map().size() : map.landmarks.size());
+  if (fleet) {
+    const json::Value f = fleet->SummaryJson();
+    summary["map_service"] = *f.Find("map_service");
+    summary["observation_upload"] = *f.Find("observation_upload");
+  }
   summary["window_poses"] = args.window;
   summary["rate_hz"] = args.rate_hz;
   summary["drive_duration_s"] = duration;
@@ -183,6 +259,7 @@ int RunRunCommand(int argc, const char* const* argv) {
   summary["landmarks_new"] = static_cast<int64_t>(landmarks.size()) - associated;
   summary["graph_update_wall"] = TimeDistribution(update_wall_ms);
   summary["graph_update_cpu"] = TimeDistribution(update_cpu_ms);
+  if (fleet) summary["map_service_cycle_wall"] = TimeDistribution(fleet_wall_ms);
   summary["localizer"] = SummaryToJson((*localizer)->summary());
   json::Value notes = json::Value::MakeArray();
   for (const std::string& n : inputs->notes) notes.push_back(n);

@@ -90,7 +90,9 @@ StatusOr<std::unique_ptr<ObservationUploader>> ObservationUploader::Start(
   std::error_code ec;
   fs::create_directories(fs::path(options.queue_dir) / "rejected", ec);
   if (ec) return UnavailableError("queue folder '" + options.queue_dir + "': " + ec.message());
-  std::unique_ptr<ObservationUploader> up(new ObservationUploader(options));
+  ObservationUploaderOptions with_token = options;
+  if (with_token.http.bearer_token.empty()) with_token.http.bearer_token = options.vehicle_token;
+  std::unique_ptr<ObservationUploader> up(new ObservationUploader(with_token));
   std::vector<std::string> files;
   for (const auto& entry : fs::directory_iterator(options.queue_dir, ec)) {
     const auto path = entry.path();

@@ -1,0 +1,144 @@
+#pragma once
+
+// What a vehicle tells the map service about a drive (proto/observation.proto, issue "fleet map
+// maintenance"): observation batches built from the graph localizer's landmark states and the
+// poses of the drive, one batch per batch_interval_s of drive time.
+//   - associated: a landmark state associated to a map landmark -> its estimated position
+//     (WGS84) and covariance (east/north, m^2), detections, first/last seen;
+//   - candidates: a confirmed landmark state of a known class that matched no map landmark;
+//   - negative evidence: a point map landmark (pole, tree, corner) that was in the field of view
+//     and range of a sensor at some pose, not occluded by a map wall, fence or guard rail, and
+//     that no landmark state was associated to.
+// Each landmark state is reported once, when it has not been seen for settle_s (its estimate has
+// left the sliding window) or at the end of the drive. Negative evidence is reported per pass
+// (a run of poses with the landmark in view) once the pass ended settle_s ago.
+//
+// Frames: poses and landmarks in the drive's local frame m; sensor mountings in the vehicle
+// frame (drive.json); the batches in WGS84. Times: unix = drive time + unix_offset_s.
+
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "common/drive_data.h"
+#include "common/geodesy.h"
+#include "common/landmark_map.h"
+#include "common/se2.h"
+#include "common/status.h"
+#include "localizer/slam/slam_types.h"
+#include "proto/observation.pb.h"
+
+namespace rl::app {
+
+struct ObservationReportOptions {
+  std::string vehicle_id;
+  std::string drive_id;
+  double unix_offset_s = 0.0;          // Unix time of drive time 0.
+  // One batch per this much drive time. Longer: fewer, larger uploads, later on the server.
+  double batch_interval_s = 10.0;
+  // A landmark state is reported once it has not been observed for this long (its estimate
+  // no longer changes) and a pass once it ended this long ago.
+  double settle_s = 5.0;
+  int min_candidate_observations = 3;  // Fewer: more transient objects proposed as landmarks.
+  // Field-of-view checks run on poses this far apart (drive time). Shorter: finer passes, more CPU.
+  double view_sample_interval_s = 0.5;
+  // Poses whose position sigma (sqrt of the larger eigenvalue) is above this give no negative
+  // evidence: with a wrong pose the landmark was not where the vehicle looked.
+  double max_pose_sigma_m = 0.5;
+  // A landmark counts as in view within this fraction of a sensor's max_range_m and its field of
+  // view shrunk by fov_margin_rad on each side: at the edges detections are rare.
+  double range_fraction = 0.6;
+  double fov_margin_rad = 0.09;
+  double min_range_m = 2.0;
+  // In view again after this long out of view: a new pass.
+  double pass_gap_s = 3.0;
+  // Expected associations per second in view, by sensor type (the sensor model's prediction
+  // behind NegativeEvidence.expected_detections; the merge reads P(miss | present) =
+  // exp(-expected_detections)).
+  double lidar_detections_per_s = 2.0;
+  double radar_detections_per_s = 0.5;
+  Status Validate() const;
+};
+
+// A sensor that can see point landmarks: mounting in the vehicle frame, field of view, range.
+struct ViewSensor {
+  SE2 T_vehicle_sensor;
+  double fov_rad = 2.0 * M_PI;
+  double max_range_m = 0.0;
+  bool lidar = false;                  // Else radar.
+};
+
+// The radars and lidars of drive.json that have a range (radars also need fov_rad), restricted to
+// the types the run uses.
+std::vector<ViewSensor> ViewSensorsOf(const DriveInfo& info, bool use_radar, bool use_lidar);
+
+struct ObservationReportCounts {
+  int64_t batches = 0;
+  int64_t associated = 0;
+  int64_t candidates = 0;
+  int64_t negative = 0;
+  int64_t candidates_without_class = 0;  // Not reported: the server needs a class.
+  int64_t view_samples = 0;              // Poses checked for negative evidence.
+};
+
+class ObservationReporter {
+ public:
+  // revision_of(map landmark id) is the landmark's revision as the vehicle holds it.
+  ObservationReporter(ObservationReportOptions options, const Projection& projection,
+                      std::vector<ViewSensor> sensors,
+                      std::function<int64_t(const std::string&)> revision_of);
+
+  // The map landmarks in frame m (the list given to GraphLocalizer::SetMap).
+  void SetMap(const std::vector<LocalMapLandmark>& map);
+  // A pose of the drive (drive time t_s, frame m, covariance east/north/yaw).
+  void AddPose(double t_s, const SE2& T_map_vehicle, const Eigen::Matrix3d& covariance);
+  // The batches due at drive time t_s given the localizer's landmark states now; with final,
+  // everything not yet reported. map_revision is the map's revision the vehicle holds.
+  bool Due(double t_s) const { return have_window_start_ && t_s - window_start_s_ >= options_.batch_interval_s; }
+  std::vector<proto::v1::ObservationBatch> Collect(double t_s,
+                                                   const std::vector<slam::LandmarkState>& states,
+                                                   int64_t map_revision, bool final);
+  const ObservationReportCounts& counts() const { return counts_; }
+
+ private:
+  struct Pass {
+    double first_in_view_s = 0.0, last_in_view_s = 0.0;
+    int num_passes = 0;
+    double expected_detections = 0.0;
+  };
+  struct Cell {
+    std::vector<int> points;             // Point landmarks (indices into map_).
+    std::vector<int> occluders;          // Segments (indices into occluder_segments_).
+  };
+  void CheckView(double t_s, const SE2& T_map_vehicle);
+  bool Occluded(const Eigen::Vector2d& from, const Eigen::Vector2d& to) const;
+  std::pair<int64_t, int64_t> CellOf(const Eigen::Vector2d& p) const;
+  bool AddAssociated(const slam::LandmarkState& s, proto::v1::ObservationBatch* b);
+  bool AddCandidate(const slam::LandmarkState& s, proto::v1::ObservationBatch* b);
+
+  const ObservationReportOptions options_;
+  const Projection& projection_;
+  const std::vector<ViewSensor> sensors_;
+  const std::function<int64_t(const std::string&)> revision_of_;
+
+  std::vector<LocalMapLandmark> map_;
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> occluder_segments_;
+  std::map<std::pair<int64_t, int64_t>, Cell> grid_;
+  std::map<int, Pass> passes_;           // Map landmark index -> its pass in progress.
+  std::set<std::string> associated_map_ids_;  // Map landmarks some state was associated to.
+  std::set<slam::LandmarkStateId> reported_;
+
+  double last_view_t_s_ = -1e300;
+  double window_start_s_ = 0.0;
+  bool have_window_start_ = false;
+  int64_t window_index_ = 0;
+  Eigen::Matrix3d pose_cov_sum_ = Eigen::Matrix3d::Zero();
+  int pose_cov_count_ = 0;
+  ObservationReportCounts counts_;
+};
+
+}  // namespace rl::app
