@@ -23,7 +23,7 @@ Status GraphLocalizerOptions::Validate() const {
                    gnss_min_sigma_m, map_search_radius_m, map_consistency_chi2, initial_pose_sigma_m,
                    initial_pose_sigma_yaw_rad, init_gnss_window_s, init_landmark_window_s,
                    divergence_distance_m, identified_outlier_distance_m, new_landmark_min_chi2,
-                   map_support_window_s, map_support_chi2, init_map_window_s, init_map_min_radius_m,
+                   map_support_window_s, map_support_chi2, local_search_radius_m, local_grid_cell_m, init_map_window_s, init_map_min_radius_m,
                    init_map_max_sigma_m, map_alignment.yaw_step_rad, map_alignment.bin_m,
                    map_alignment.max_range_m, map_alignment.inlier_distance_m, map_alignment.ambiguity_ratio}) {
     if (!(v > 0.0) || !std::isfinite(v)) {
@@ -48,7 +48,11 @@ Status GraphLocalizerOptions::Validate() const {
 }
 
 GraphLocalizer::GraphLocalizer(const GraphLocalizerOptions& options)
-    : options_(options), motion_(options.motion), graph_(options.window) {}
+    : options_(options),
+      motion_(options.motion),
+      graph_(options.window),
+      point_grid_(options.local_grid_cell_m),
+      line_grid_(options.local_grid_cell_m) {}
 
 StatusOr<std::unique_ptr<GraphLocalizer>> GraphLocalizer::Create(const GraphLocalizerOptions& options) {
   RL_RETURN_IF_ERROR(options.Validate());
@@ -249,6 +253,7 @@ LandmarkStateId GraphLocalizer::NewLandmark(const Observation& o, MeasurementSou
   s.in_graph = true;
   if (o.id.has_value()) by_sensor_id_[*o.id] = s.id;
   landmarks_.emplace(s.id, s);
+  UpdateGrid(s);
   ++summary_.observations_new_landmark;
   // A landmark whose identity the sensor reads is associated to the map by that identity.
   if (o.id.has_value() && map_) {
@@ -263,6 +268,22 @@ LandmarkStateId GraphLocalizer::NewLandmark(const Observation& o, MeasurementSou
     }
   }
   return s.id;
+}
+
+void GraphLocalizer::UpdateGrid(const LandmarkState& s) {
+  if (s.kind == ObservationKind::kPoint) {
+    point_grid_.Set(s.id, s.value, s.value);
+  } else {
+    const auto [e0, e1] = LineExtentEndpoints(s);
+    line_grid_.Set(s.id, e0, e1);
+  }
+}
+
+void GraphLocalizer::EraseLandmark(LandmarkStateId id) {
+  point_grid_.Remove(id);
+  line_grid_.Remove(id);
+  info_sum_.erase(id);
+  landmarks_.erase(id);
 }
 
 void GraphLocalizer::SetMapPriorFor(const LandmarkState& s, const MapCandidate& c) {

@@ -24,6 +24,7 @@
 #include "common/se2.h"
 #include "common/status.h"
 #include "localizer/slam/association.h"
+#include "localizer/slam/landmark_grid.h"
 #include "localizer/slam/map_alignment.h"
 #include "localizer/slam/map_index.h"
 #include "localizer/slam/motion_integrator.h"
@@ -59,6 +60,10 @@ struct GraphLocalizerOptions {
   // uncertainty relative to the vehicle while it is out of sight (odometry drift, m/s).
   double local_gate_floor_m = 0.1;
   double local_gate_drift_mps = 0.05;
+  // Local association looks only at landmark states within this distance of a measurement
+  // (on a grid of local_grid_cell_m cells); beyond it no gate of realistic width reaches.
+  double local_search_radius_m = 20.0;
+  double local_grid_cell_m = 10.0;
 
   // Map association.
   int min_observations_for_map = 2;      // More: fewer transient objects matched, later use.
@@ -184,6 +189,8 @@ class GraphLocalizer {
   void SetMapPriorFor(const LandmarkState& s, const MapCandidate& c);
   double ObservationSigma(MeasurementSource src, const Observation& o) const;
   std::vector<LandmarkClass> MapClassesFor(const LandmarkState& s) const;
+  void UpdateGrid(const LandmarkState& s);
+  void EraseLandmark(LandmarkStateId id);
   LandmarkStateId NewLandmark(const Observation& o, MeasurementSource src, Timestamp t,
                               const Eigen::Vector2d& p0_map, const Eigen::Vector2d& p1_map);
 
@@ -193,6 +200,7 @@ class GraphLocalizer {
   SlidingWindowGraph graph_;
   std::unique_ptr<MapIndex> map_;
   std::map<LandmarkStateId, LandmarkState> landmarks_;
+  LandmarkGrid point_grid_, line_grid_;            // Over landmarks_, for local association.
   std::map<std::string, LandmarkStateId> by_sensor_id_;
   std::set<std::pair<LandmarkStateId, int>> map_blacklist_;
   std::map<int, LandmarkStateId> map_holder_;     // Map landmark index -> landmark state.

@@ -9,6 +9,15 @@
 namespace rl::slam {
 namespace {
 
+// Whether two segments intersect (their distance is then zero although no end point is near).
+bool SegmentsCross(const Segment2& p, const Segment2& q) {
+  auto side = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+    const Eigen::Vector2d u = b - a, v = c - a;
+    return u.x() * v.y() - u.y() * v.x();
+  };
+  return side(p.a, p.b, q.a) * side(p.a, p.b, q.b) <= 0.0 && side(q.a, q.b, p.a) * side(q.a, q.b, p.b) <= 0.0;
+}
+
 bool ClassesMatch(const std::optional<LandmarkClass>& a, const std::optional<LandmarkClass>& b) {
   return !a.has_value() || !b.has_value() || *a == *b;
 }
@@ -72,6 +81,7 @@ void GraphLocalizer::AttachObservations(NodeId node, const SE2& T_map_node, cons
       const Eigen::Vector2d dir = LineDirection(s.value.x());
       s.extent_min_m = std::min({s.extent_min_m, dir.dot(p.a_map), dir.dot(p.b_map)});
       s.extent_max_m = std::max({s.extent_max_m, dir.dot(p.a_map), dir.dot(p.b_map)});
+      UpdateGrid(s);
     }
     ++s.num_observations;
     s.last_seen = p.t;
@@ -122,7 +132,19 @@ void GraphLocalizer::AttachObservations(NodeId node, const SE2& T_map_node, cons
     std::vector<CandidatePair> pairs;
     std::vector<LandmarkStateId> targets;
     std::vector<double> nearest_chi2(queries.size(), std::numeric_limits<double>::infinity());
-    for (auto& [id, s] : landmarks_) {
+    // Candidate states near any query (grid), in id order as the full scan would visit them.
+    const LandmarkGrid& grid = kind == ObservationKind::kPoint ? point_grid_ : line_grid_;
+    std::vector<LandmarkStateId> near;
+    for (int k : queries) {
+      const std::vector<LandmarkStateId> ids =
+          grid.Query(prepared[k].a_map, prepared[k].b_map, options_.local_search_radius_m);
+      near.insert(near.end(), ids.begin(), ids.end());
+    }
+    std::sort(near.begin(), near.end());
+    near.erase(std::unique(near.begin(), near.end()), near.end());
+    const double max_d2 = options_.local_search_radius_m * options_.local_search_radius_m;
+    for (const LandmarkStateId id : near) {
+      LandmarkState& s = landmarks_.at(id);
       if (s.kind != kind || s.sensor_id.has_value()) continue;
       // A landmark not seen for a while has drifted relative to the current pose.
       const double unseen_s = std::max(0.0, t_node - s.last_seen);
@@ -134,12 +156,16 @@ void GraphLocalizer::AttachObservations(NodeId node, const SE2& T_map_node, cons
         if (!ClassesMatch(p.o->landmark_class, s.landmark_class)) continue;
         double chi2;
         if (kind == ObservationKind::kPoint) {
-          if ((p.a_map - s.value).squaredNorm() > 400.0) continue;
+          if ((p.a_map - s.value).squaredNorm() > max_d2) continue;
           chi2 = PointChi2(p.a_map, p.gate_var_m2 * Eigen::Matrix2d::Identity(), s.value,
                            lm_var * Eigen::Matrix2d::Identity());
         } else {
-          chi2 = SegmentToLineChi2(Segment2{p.a_map, p.b_map}, s, std::sqrt(p.gate_var_m2 + lm_var),
-                                   options_.association);
+          const auto [e0, e1] = LineExtentEndpoints(s);
+          const Segment2 extent{e0, e1}, seen{p.a_map, p.b_map};
+          const double d = std::min({extent.DistanceTo(seen.a), extent.DistanceTo(seen.b), seen.DistanceTo(extent.a),
+                                     seen.DistanceTo(extent.b)});
+          if (d * d > max_d2 && !SegmentsCross(extent, seen)) continue;
+          chi2 = SegmentToLineChi2(seen, s, std::sqrt(p.gate_var_m2 + lm_var), options_.association);
         }
         nearest_chi2[q] = std::min(nearest_chi2[q], chi2);
         if (chi2 > options_.association.gate_chi2) continue;
@@ -305,6 +331,7 @@ void GraphLocalizer::RefreshLandmarkStates() {
     } else {
       s.value = v;
     }
+    UpdateGrid(s);
     s.covariance = Eigen::Matrix2d::Identity() / info_sum_.at(id);
   }
 }
@@ -316,8 +343,7 @@ void GraphLocalizer::OnLandmarksLeft(const std::vector<LandmarkStateId>& ids) {
     LandmarkState& s = it->second;
     s.in_graph = false;
     if (s.num_observations < options_.confirm_observations && !s.map_id.has_value() && !s.sensor_id.has_value()) {
-      landmarks_.erase(it);
-      info_sum_.erase(id);
+      EraseLandmark(id);
       ++summary_.landmarks_forgotten;
     }
   }

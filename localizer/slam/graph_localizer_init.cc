@@ -162,14 +162,11 @@ void GraphLocalizer::Reinitialize(Timestamp t) {
   // Landmarks built while diverged are in the wrong place: with a map, keep only the
   // map-associated and identified ones.
   if (map_) {
-    for (auto it = landmarks_.begin(); it != landmarks_.end();) {
-      if (!it->second.map_id.has_value() && !it->second.sensor_id.has_value()) {
-        info_sum_.erase(it->first);
-        it = landmarks_.erase(it);
-      } else {
-        ++it;
-      }
+    std::vector<LandmarkStateId> stale;
+    for (const auto& [id, state] : landmarks_) {
+      if (!state.map_id.has_value() && !state.sensor_id.has_value()) stale.push_back(id);
     }
+    for (const LandmarkStateId id : stale) EraseLandmark(id);
   }
   StartAt(t, *T, Eigen::Vector3d(sigma_m * sigma_m, sigma_m * sigma_m, sigma_yaw * sigma_yaw).asDiagonal(),
           "reinit");
