@@ -1,5 +1,6 @@
 #include "mapdb/import.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -146,6 +147,24 @@ StatusOr<ImportReport> WriteParsedMap(const ParsedMap& parsed, MapStore* store,
     }
     unique.push_back(&l);
     ++report.per_class[static_cast<int>(l.landmark_class)];
+  }
+  // Written in tile (Morton) order across batches, not only within one (MapStore::Apply): the
+  // store clusters rows by tile, so each batch then extends a few key ranges instead of
+  // touching every tile of a region-wide file.
+  {
+    std::vector<std::pair<uint64_t, const Landmark*>> keyed;
+    keyed.reserve(unique.size());
+    for (const Landmark* l : unique) {
+      uint64_t key = 0;  // A landmark without a tile fails in Apply with its reason.
+      if (!l->geometry_wgs84.empty()) {
+        const StatusOr<TileId> t = store->tiling().TileFor(Tiling::Anchor(l->geometry_wgs84));
+        if (t.ok()) key = t->value();
+      }
+      keyed.emplace_back(key, l);
+    }
+    std::stable_sort(keyed.begin(), keyed.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (size_t i = 0; i < keyed.size(); ++i) unique[i] = keyed[i].second;
   }
   ImportProgress progress;
   progress.landmarks_total = static_cast<int64_t>(unique.size());

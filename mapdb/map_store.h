@@ -182,6 +182,10 @@ struct MapStoreOptions {
   bool create_if_missing = true;
   // Readers kept open for concurrent const calls (more threads wait for a free one).
   int max_read_connections = 8;
+  // Page size of a new map file, bytes (a power of two, 512..65536; an existing file keeps its
+  // own). Larger pages make bulk imports cheaper (fewer pages to allocate, log and split) and a
+  // tile fewer pages to read; smaller ones make a small edit write less to the WAL.
+  int page_size_bytes = 8192;
   // SQLite page cache of the write connection, MiB (bulk imports like more).
   int cache_size_mib = 64;
   // Page cache and memory-mapped window of each read connection, MiB. Their sum times

@@ -54,6 +54,11 @@ StatusOr<std::unique_ptr<SqliteMapStore>> SqliteMapStore::Open(const std::string
   if (options.cache_size_mib < 1 || options.read_cache_size_mib < 1 || options.read_mmap_size_mib < 0) {
     return InvalidArgumentError("cache sizes must be >= 1 MiB (mmap >= 0)");
   }
+  const int page = options.page_size_bytes;
+  if (page < 512 || page > 65536 || (page & (page - 1)) != 0) {
+    return InvalidArgumentError("page_size_bytes must be a power of two in 512..65536, not " +
+                                std::to_string(page));
+  }
   struct stat st {};
   const bool exists = ::stat(path.c_str(), &st) == 0;
   if (!exists && (options.read_only || !options.create_if_missing)) {
@@ -64,6 +69,8 @@ StatusOr<std::unique_ptr<SqliteMapStore>> SqliteMapStore::Open(const std::string
   int version = 0;
   if (!options.read_only) {
     RL_ASSIGN_OR_RETURN(writer, Connection::Open(path, /*read_only=*/false, /*create=*/true));
+    // Only a file without content takes a page size (before WAL mode writes its header).
+    if (!exists) RL_RETURN_IF_ERROR(writer->Exec("PRAGMA page_size = " + std::to_string(page)));
     RL_RETURN_IF_ERROR(writer->Exec("PRAGMA journal_mode = WAL"));
     RL_RETURN_IF_ERROR(writer->Exec("PRAGMA synchronous = NORMAL"));  // Durable at checkpoints.
     RL_RETURN_IF_ERROR(
@@ -210,36 +217,71 @@ StatusOr<LandmarkList> SqliteMapStore::QueryLandmarks(const LandmarkQuery& q) co
   int64_t class_mask = 0;
   for (LandmarkClass c : q.classes) class_mask |= int64_t{1} << static_cast<int>(c);
   if (q.classes.empty()) class_mask = (int64_t{1} << kNumLandmarkClasses) - 1;
+  // Points lie in their master tile: the rows of the tiles covering the box (one key range
+  // each). A box of more tiles than this is read as one scan of the whole table instead.
+  constexpr size_t kMaxTileRanges = 4096;
+  const StatusOr<std::vector<TileId>> covering = tiling_.TilesCovering(q.bbox, kMaxTileRanges);
+  if (!covering.ok() && covering.status().code() != Status::Code::kResourceExhausted) {
+    return covering.status();
+  }
   RL_ASSIGN_OR_RETURN(ReaderLease r, AcquireReader());
   Connection* c = r.connection();
   RL_ASSIGN_OR_RETURN(auto tx, Transaction::Begin(c, Transaction::Kind::kRead));
   LandmarkList list;
   RL_ASSIGN_OR_RETURN(list.map_revision, internal::ReadRevision(c));
-  // The R*Tree stores float32 boxes rounded outwards: it returns a superset, refined below.
+  std::vector<Landmark> found;
+  // Reads the matching rows of `s` (kLandmarkColumns); the geometry is tested before the rest of
+  // the row is decoded.
+  auto collect = [&](Statement* s) -> Status {
+    while (true) {
+      RL_ASSIGN_OR_RETURN(const bool row, s->Step());
+      if (!row) return Status::Ok();
+      RL_ASSIGN_OR_RETURN(const std::vector<LatLon> g, sqlite::DecodeGeometry(s->Blob(6)));
+      GeoBox b = GeoBox::Empty();
+      for (const LatLon& p : g) b.Extend(p);
+      if (!b.Intersects(q.bbox)) continue;
+      RL_ASSIGN_OR_RETURN(Landmark l, sqlite::ReadLandmarkRow(*s));
+      found.push_back(std::move(l));
+    }
+  };
+  const std::string filter =
+      " ((1 << l.class) & ?5) != 0 AND (?6 OR l.state = 0) AND length(l.geometry) = 16";
+  if (covering.ok()) {
+    RL_ASSIGN_OR_RETURN(Statement * s,
+                        c->Prepare(std::string("SELECT ") + sqlite::kLandmarkColumnsAliased +
+                                   " FROM landmarks l WHERE l.master_tile = ?1 AND" + filter));
+    for (TileId t : covering.value()) {
+      s->Reset().Bind(1, static_cast<int64_t>(t.value())).Bind(5, class_mask);
+      s->Bind(6, int64_t{q.include_inactive ? 1 : 0});
+      RL_RETURN_IF_ERROR(collect(s));
+    }
+  } else {
+    RL_ASSIGN_OR_RETURN(Statement * s,
+                        c->Prepare(std::string("SELECT ") + sqlite::kLandmarkColumnsAliased +
+                                   " FROM landmarks l WHERE" + filter));
+    s->Bind(5, class_mask).Bind(6, int64_t{q.include_inactive ? 1 : 0});
+    RL_RETURN_IF_ERROR(collect(s));
+  }
+  // Polylines: the R*Tree. It stores float32 boxes rounded outwards: a superset, refined above.
   RL_ASSIGN_OR_RETURN(
       Statement * s,
       c->Prepare(std::string("SELECT ") + sqlite::kLandmarkColumnsAliased +
                  " FROM landmark_rtree r JOIN landmarks l ON l.id = r.id"
                  " WHERE r.max_lon >= ?1 AND r.min_lon <= ?3 AND r.max_lat >= ?2 AND"
                  " r.min_lat <= ?4 AND ((1 << l.class) & ?5) != 0 AND (?6 OR l.state = 0)"
-                 " ORDER BY l.id"));
+                 " AND length(l.geometry) > 16"));
   s->Bind(1, q.bbox.min_lon_deg).Bind(2, q.bbox.min_lat_deg).Bind(3, q.bbox.max_lon_deg);
   s->Bind(4, q.bbox.max_lat_deg).Bind(5, class_mask).Bind(6, int64_t{q.include_inactive ? 1 : 0});
-  while (true) {
-    RL_ASSIGN_OR_RETURN(const bool row, s->Step());
-    if (!row) break;
-    RL_ASSIGN_OR_RETURN(Landmark l, sqlite::ReadLandmarkRow(*s));
-    GeoBox b = GeoBox::Empty();
-    for (const LatLon& p : l.geometry_wgs84) b.Extend(p);
-    if (!b.Intersects(q.bbox)) continue;
-    if (list.landmarks.size() >= q.max_results) {
-      list.truncated = true;
-      break;
-    }
-    RL_RETURN_IF_ERROR(r.frames()->FillTileFrame(tiling_, &l));
-    list.landmarks.push_back(std::move(l));
-  }
+  RL_RETURN_IF_ERROR(collect(s));
   RL_RETURN_IF_ERROR(tx->Commit());
+  std::sort(found.begin(), found.end(),
+            [](const Landmark& a, const Landmark& b) { return a.id < b.id; });
+  if (found.size() > q.max_results) {
+    found.resize(q.max_results);
+    list.truncated = true;
+  }
+  for (Landmark& l : found) RL_RETURN_IF_ERROR(r.frames()->FillTileFrame(tiling_, &l));
+  list.landmarks = std::move(found);
   return list;
 }
 

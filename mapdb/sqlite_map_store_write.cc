@@ -21,10 +21,18 @@ using sqlite::Transaction;
 
 struct SqliteMapStore::WriteState {
   Revision revision;
+  int64_t next_id = 1;                                  // Id of the next new landmark.
   int64_t num_changes = 0;
   std::map<TileId, int64_t> tile_delta;                 // Changed tiles: active-count delta.
   std::map<std::pair<int, int>, int64_t> class_delta;   // (class, state) -> count delta.
   GeoBox added_bounds = GeoBox::Empty();                // Of newly active geometry.
+  // The per-landmark statements, looked up in the connection's cache once per batch (building
+  // and hashing their SQL text per landmark cost ~10 % of a bulk import).
+  Statement* find = nullptr;    // By source id.
+  Statement* insert = nullptr;
+  Statement* update = nullptr;
+  Statement* rtree = nullptr;
+  Statement* log = nullptr;
 };
 
 namespace {
@@ -67,12 +75,20 @@ GeoBox BoxOf(const std::vector<LatLon>& g) {
   return b;
 }
 
-Status WriteRtree(Connection* c, LandmarkId id, const GeoBox& b) {
-  RL_ASSIGN_OR_RETURN(Statement * s,
-                      c->Prepare("INSERT OR REPLACE INTO landmark_rtree (id, min_lon, max_lon, "
-                                 "min_lat, max_lat) VALUES (?1, ?2, ?3, ?4, ?5)"));
-  s->Bind(1, id.value()).Bind(2, b.min_lon_deg).Bind(3, b.max_lon_deg);
+// The R*Tree holds polylines only (schema version 4): points are found through their tile.
+constexpr const char* kWriteRtree =
+    "INSERT OR REPLACE INTO landmark_rtree (id, min_lon, max_lon, min_lat, max_lat)"
+    " VALUES (?1, ?2, ?3, ?4, ?5)";
+
+Status WriteRtree(Statement* s, LandmarkId id, const GeoBox& b) {
+  s->Reset().Bind(1, id.value()).Bind(2, b.min_lon_deg).Bind(3, b.max_lon_deg);
   s->Bind(4, b.min_lat_deg).Bind(5, b.max_lat_deg);
+  return s->Run();
+}
+
+Status DeleteRtree(Connection* c, LandmarkId id) {
+  RL_ASSIGN_OR_RETURN(Statement * s, c->Prepare("DELETE FROM landmark_rtree WHERE id = ?1"));
+  s->Bind(1, id.value());
   return s->Run();
 }
 
@@ -102,17 +118,17 @@ StatusOr<std::set<TileId>> ReplaceBorderRefs(Connection* c, LandmarkId id,
   return changed;
 }
 
-Status LogChange(Connection* c, LandmarkId id, Revision rev, ChangeOp op,
+// Two edits of one landmark in one batch make one history entry: keep the first's "before".
+constexpr const char* kLogChange =
+    "INSERT INTO change_log (landmark_id, revision, op, old_tile, new_tile, old_content)"
+    " VALUES (?1, ?2, ?3, ?4, ?5, ?6)"
+    " ON CONFLICT (landmark_id, revision) DO UPDATE SET new_tile = excluded.new_tile,"
+    " op = CASE WHEN op = 0 THEN 0 ELSE excluded.op END";
+
+Status LogChange(Statement* s, LandmarkId id, Revision rev, ChangeOp op,
                  std::optional<TileId> old_tile, std::optional<TileId> new_tile,
                  const std::string* old_content) {
-  // Two edits of one landmark in one batch make one history entry: keep the first's "before".
-  RL_ASSIGN_OR_RETURN(
-      Statement * s,
-      c->Prepare("INSERT INTO change_log (landmark_id, revision, op, old_tile, new_tile,"
-                 " old_content) VALUES (?1, ?2, ?3, ?4, ?5, ?6)"
-                 " ON CONFLICT (landmark_id, revision) DO UPDATE SET new_tile = excluded.new_tile,"
-                 " op = CASE WHEN op = 0 THEN 0 ELSE excluded.op END"));
-  s->Bind(1, id.value()).Bind(2, rev.value()).Bind(3, int64_t{static_cast<int>(op)});
+  s->Reset().Bind(1, id.value()).Bind(2, rev.value()).Bind(3, int64_t{static_cast<int>(op)});
   if (old_tile.has_value()) s->Bind(4, static_cast<int64_t>(old_tile->value())); else s->BindNull(4);
   if (new_tile.has_value()) s->Bind(5, static_cast<int64_t>(new_tile->value())); else s->BindNull(5);
   if (old_content != nullptr) s->BindBlob(6, old_content->data(), old_content->size());
@@ -143,6 +159,28 @@ StatusOr<EditResult> SqliteMapStore::Apply(const EditBatch& batch) {
   RL_ASSIGN_OR_RETURN(const Revision current, internal::ReadRevision(c));
   WriteState st;
   st.revision = Revision(current.value() + 1);
+  {
+    RL_ASSIGN_OR_RETURN(Statement * s, c->Prepare("SELECT coalesce(max(id), 0) FROM landmarks"));
+    RL_ASSIGN_OR_RETURN(const bool row, s->Step());
+    RL_CHECK(row);
+    st.next_id = s->Int(0) + 1;
+    s->Reset();
+  }
+  RL_ASSIGN_OR_RETURN(st.find, c->Prepare(std::string("SELECT content_hash, ") +
+                                          sqlite::kLandmarkColumns +
+                                          " FROM landmarks WHERE source_id = ?1"));
+  RL_ASSIGN_OR_RETURN(
+      st.insert,
+      c->Prepare("INSERT INTO landmarks (source_id, class, state, master_tile, revision,"
+                 " content_hash, geometry, cov_ee_m2, cov_en_m2, cov_nn_m2, source, dataset,"
+                 " drive_ids, observation_count, first_seen_unix_s, last_seen_unix_s,"
+                 " properties, id) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12,"
+                 " ?13, ?14, ?15, ?16, ?17, ?18)"));
+  // Changing master_tile moves the row to its new tile's key range.
+  RL_ASSIGN_OR_RETURN(st.update, c->Prepare(std::string("UPDATE landmarks SET ") +
+                                            kLandmarkValues + " WHERE master_tile = ?19 AND id = ?18"));
+  RL_ASSIGN_OR_RETURN(st.rtree, c->Prepare(kWriteRtree));
+  RL_ASSIGN_OR_RETURN(st.log, c->Prepare(kLogChange));
   EditResult result;
   // Write in tile (Morton) order: neighbouring rows land in the same B-tree and R*Tree pages,
   // which makes bulk imports several times faster than random order. Ids still come back in
@@ -152,6 +190,7 @@ StatusOr<EditResult> SqliteMapStore::Apply(const EditBatch& batch) {
   {
     std::vector<uint64_t> key(batch.upserts.size(), 0);
     std::unordered_set<std::string_view> seen;
+    seen.reserve(batch.upserts.size());
     bool unique = true;
     for (size_t i = 0; i < batch.upserts.size() && unique; ++i) {
       const Landmark& l = batch.upserts[i];
@@ -186,10 +225,8 @@ Status SqliteMapStore::ApplyUpsert(const Landmark& in, WriteState* st, LandmarkI
   Connection* c = writer_.get();
   RL_RETURN_IF_ERROR(ValidateLandmark(in));
   const uint64_t hash = ContentHash(in);
-  RL_ASSIGN_OR_RETURN(Statement * find,
-                      c->Prepare(std::string("SELECT content_hash, ") + sqlite::kLandmarkColumns +
-                                 " FROM landmarks WHERE source_id = ?1"));
-  find->Bind(1, std::string_view(in.provenance.source_id));
+  Statement* find = st->find;
+  find->Reset().Bind(1, std::string_view(in.provenance.source_id));
   RL_ASSIGN_OR_RETURN(const bool exists, find->Step());
   std::optional<Landmark> old;
   if (exists) {
@@ -211,25 +248,25 @@ Status SqliteMapStore::ApplyUpsert(const Landmark& in, WriteState* st, LandmarkI
   LandmarkId id;
   if (old.has_value()) {
     id = old->id;
-    RL_ASSIGN_OR_RETURN(Statement * s, c->Prepare(std::string("UPDATE landmarks SET ") +
-                                                  kLandmarkValues + " WHERE id = ?18"));
+    Statement* s = st->update;
+    s->Reset();
+    BindLandmark(in, master, st->revision, hash, s);
+    s->Bind(18, id.value()).Bind(19, static_cast<int64_t>(old->master_tile.value()));
+    RL_RETURN_IF_ERROR(s->Run());
+  } else {
+    Statement* s = st->insert;
+    s->Reset();
+    id = LandmarkId(st->next_id++);
     BindLandmark(in, master, st->revision, hash, s);
     s->Bind(18, id.value());
     RL_RETURN_IF_ERROR(s->Run());
-  } else {
-    RL_ASSIGN_OR_RETURN(
-        Statement * s,
-        c->Prepare("INSERT INTO landmarks (source_id, class, state, master_tile, revision,"
-                   " content_hash, geometry, cov_ee_m2, cov_en_m2, cov_nn_m2, source, dataset,"
-                   " drive_ids, observation_count, first_seen_unix_s, last_seen_unix_s,"
-                   " properties) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13,"
-                   " ?14, ?15, ?16, ?17)"));
-    BindLandmark(in, master, st->revision, hash, s);
-    RL_RETURN_IF_ERROR(s->Run());
-    id = LandmarkId(sqlite3_last_insert_rowid(c->raw()));
   }
   const GeoBox box = BoxOf(in.geometry_wgs84);
-  RL_RETURN_IF_ERROR(WriteRtree(c, id, box));
+  if (in.geometry_wgs84.size() > 1) {
+    RL_RETURN_IF_ERROR(WriteRtree(st->rtree, id, box));
+  } else if (old.has_value() && old->geometry_wgs84.size() > 1) {
+    RL_RETURN_IF_ERROR(DeleteRtree(c, id));  // A polyline became a point.
+  }
   if (old.has_value() || !refs.empty()) {
     RL_ASSIGN_OR_RETURN(const std::set<TileId> changed_refs, ReplaceBorderRefs(c, id, refs));
     for (TileId t : changed_refs) st->tile_delta[t] += 0;
@@ -249,7 +286,7 @@ Status SqliteMapStore::ApplyUpsert(const Landmark& in, WriteState* st, LandmarkI
                       : in.state == LandmarkState::kRetired ? ChangeOp::kRetire
                                                             : ChangeOp::kModify;
   const std::string old_content = old.has_value() ? SerializeOld(*old) : std::string();
-  RL_RETURN_IF_ERROR(LogChange(c, id, st->revision, op,
+  RL_RETURN_IF_ERROR(LogChange(st->log, id, st->revision, op,
                                was_active ? std::optional<TileId>(old->master_tile) : std::nullopt,
                                active ? std::optional<TileId>(master) : std::nullopt,
                                old.has_value() ? &old_content : nullptr));
@@ -273,9 +310,10 @@ Status SqliteMapStore::ApplyRetire(LandmarkId id, WriteState* st, EditResult* re
   retired.state = LandmarkState::kRetired;
   RL_ASSIGN_OR_RETURN(Statement * s,
                       c->Prepare("UPDATE landmarks SET state = ?1, revision = ?2, content_hash = ?3"
-                                 " WHERE id = ?4"));
+                                 " WHERE master_tile = ?5 AND id = ?4"));
   s->Bind(1, int64_t{static_cast<int>(LandmarkState::kRetired)}).Bind(2, st->revision.value());
   s->Bind(3, static_cast<int64_t>(ContentHash(retired))).Bind(4, id.value());
+  s->Bind(5, static_cast<int64_t>(old.master_tile.value()));
   RL_RETURN_IF_ERROR(s->Run());
   RL_ASSIGN_OR_RETURN(const std::set<TileId> changed_refs, ReplaceBorderRefs(c, id, {}));
   for (TileId t : changed_refs) st->tile_delta[t] += 0;
@@ -285,7 +323,7 @@ Status SqliteMapStore::ApplyRetire(LandmarkId id, WriteState* st, EditResult* re
   st->class_delta[{static_cast<int>(old.landmark_class),
                    static_cast<int>(LandmarkState::kRetired)}] += 1;
   const std::string old_content = SerializeOld(old);
-  RL_RETURN_IF_ERROR(LogChange(c, id, st->revision, ChangeOp::kRetire,
+  RL_RETURN_IF_ERROR(LogChange(st->log, id, st->revision, ChangeOp::kRetire,
                                was_active ? std::optional<TileId>(old.master_tile) : std::nullopt,
                                std::nullopt, &old_content));
   ++st->num_changes;

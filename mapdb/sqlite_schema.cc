@@ -197,6 +197,53 @@ CREATE INDEX decisions_by_time ON decisions(decided_unix_s);
 CREATE INDEX change_proposals_by_landmark ON change_proposals(landmark_id);
 )sql";
 
+// Version 4: the landmark rows clustered by tile, and the R*Tree for polylines only.
+// - `landmarks` becomes a WITHOUT ROWID table keyed by (master_tile, id): a tile's rows are one
+//   contiguous key range (a few adjacent pages) instead of rows scattered in insertion order,
+//   which made GetTile 5x slower at 1e7 landmarks than at 1e4 (mapdb/README.md, "Figures").
+//   Ids are allocated by the store (max(id) + 1, as the rowid table did) and stay unique through
+//   `landmarks_by_id`, which also holds master_tile (a secondary index of a WITHOUT ROWID table
+//   carries the primary key), so id -> tile lookups need no table access.
+// - A point's bounding box is the point, and the point lies in its master tile: the clustered
+//   key answers box queries for points (the tiles covering the box). The R*Tree keeps the
+//   polylines (walls, fences, curbs, ...), whose boxes reach into tiles other than their own.
+//   Point entries cost as much to insert as the rest of a landmark's rows together.
+constexpr const char* kSchema4 = R"sql(
+CREATE TABLE landmarks_v4 (
+  master_tile INTEGER NOT NULL,
+  id INTEGER NOT NULL,
+  source_id TEXT NOT NULL,
+  class INTEGER NOT NULL,
+  state INTEGER NOT NULL,
+  revision INTEGER NOT NULL,
+  content_hash INTEGER NOT NULL,
+  geometry BLOB NOT NULL,
+  cov_ee_m2 REAL NOT NULL,
+  cov_en_m2 REAL NOT NULL,
+  cov_nn_m2 REAL NOT NULL,
+  source INTEGER NOT NULL,
+  dataset TEXT NOT NULL,
+  drive_ids TEXT NOT NULL,
+  observation_count INTEGER NOT NULL,
+  first_seen_unix_s REAL NOT NULL,
+  last_seen_unix_s REAL NOT NULL,
+  properties TEXT NOT NULL,
+  PRIMARY KEY (master_tile, id)
+) WITHOUT ROWID;
+INSERT INTO landmarks_v4 (master_tile, id, source_id, class, state, revision, content_hash,
+    geometry, cov_ee_m2, cov_en_m2, cov_nn_m2, source, dataset, drive_ids, observation_count,
+    first_seen_unix_s, last_seen_unix_s, properties)
+  SELECT master_tile, id, source_id, class, state, revision, content_hash, geometry, cov_ee_m2,
+    cov_en_m2, cov_nn_m2, source, dataset, drive_ids, observation_count, first_seen_unix_s,
+    last_seen_unix_s, properties
+  FROM landmarks ORDER BY master_tile, id;
+DROP TABLE landmarks;
+ALTER TABLE landmarks_v4 RENAME TO landmarks;
+CREATE UNIQUE INDEX landmarks_by_id ON landmarks(id);
+CREATE UNIQUE INDEX landmarks_by_source_id ON landmarks(source_id);
+DELETE FROM landmark_rtree WHERE id IN (SELECT id FROM landmarks WHERE length(geometry) <= 16);
+)sql";
+
 double NowUnixSeconds() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
       .count();
@@ -209,6 +256,7 @@ const std::vector<Migration>& Migrations() {
       {1, "landmarks, tiles, revisions, change history, R*Tree", kSchema1},
       {2, "fleet observations, change proposals, decisions", kSchema2},
       {3, "fleet merge: observations, candidates, negative evidence", kSchema3},
+      {4, "landmarks clustered by tile; R*Tree for polylines only", kSchema4},
   };
   return kMigrations;
 }

@@ -47,21 +47,33 @@ Area AreaFor(int64_t n, double density_per_km2) {
   return Area{lat_c - dlat / 2, lon_c - dlon / 2, dlat, dlon};
 }
 
+// Draw `j` of landmark `i`, uniform in [0, 1): a hash of (i, j) (splitmix64), so that landmark i
+// is the same whatever order the map is generated in.
+double Draw(int64_t i, uint64_t j) {
+  uint64_t z = static_cast<uint64_t>(i) * 0x9E3779B97F4A7C15ull + (j + 1) * 0xD1B54A32D192ED03ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * 0x1.0p-53;
+}
+
+LatLon Position(int64_t i, const Area& area) { return area.At(Draw(i, 1), Draw(i, 2)); }
+
 // Landmark i of the synthetic map: 40 % poles, 30 % trees, 15 % corners, 15 % walls of 5-20 m.
-Landmark Synthetic(int64_t i, const Area& area, std::mt19937_64* rng) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
+// Its source id carries i, which is independent of its position (as OSM ids are, roughly).
+Landmark Synthetic(int64_t i, const Area& area) {
   Landmark l;
   l.provenance.source_id = "bench:" + std::to_string(i);
   l.provenance.dataset = "bench-scale";
   l.covariance_en_m2 = IsotropicCovariance(0.5);
-  const double k = u(*rng);
-  const LatLon p = area.At(u(*rng), u(*rng));
+  const double k = Draw(i, 0);
+  const LatLon p = Position(i, area);
   if (k < 0.85) {
     l.landmark_class = k < 0.40 ? LandmarkClass::kPole : k < 0.70 ? LandmarkClass::kTree : LandmarkClass::kCorner;
     l.geometry_wgs84 = {p};
   } else {
     l.landmark_class = LandmarkClass::kWall;
-    const double len_m = 5.0 + 15.0 * u(*rng), heading = 2 * M_PI * u(*rng);
+    const double len_m = 5.0 + 15.0 * Draw(i, 3), heading = 2 * M_PI * Draw(i, 4);
     const double dlat = len_m * std::cos(heading) / 111320.0;
     const double dlon = len_m * std::sin(heading) / (111320.0 * std::cos(p.lat_deg * M_PI / 180.0));
     l.geometry_wgs84 = {p, LatLon{p.lat_deg + dlat, p.lon_deg + dlon}};
@@ -92,7 +104,7 @@ struct Row {
 };
 
 StatusOr<Row> RunOne(int64_t n, const std::string& dir, int64_t queries, double density,
-                     int64_t batch_size, bool keep) {
+                     int64_t batch_size, bool tile_order, int64_t page_size, bool keep) {
   const std::string path = dir + "/bench_" + std::to_string(n) + ".sqlite";
   for (const char* suffix : {"", "-wal", "-shm"}) ::unlink((path + suffix).c_str());
   Row row;
@@ -101,15 +113,29 @@ StatusOr<Row> RunOne(int64_t n, const std::string& dir, int64_t queries, double 
   {
     MapStoreOptions options;
     options.cache_size_mib = 256;
+    options.page_size_bytes = static_cast<int>(page_size);
     RL_ASSIGN_OR_RETURN(std::unique_ptr<MapStore> store, OpenMapStore(path, options));
-    std::mt19937_64 rng(12345);
+    // Write order: by tile (as `mapctl import` writes a file: WriteParsedMap sorts it), or by
+    // landmark number, i.e. random places (each batch then spreads over the whole map).
+    std::vector<std::pair<uint64_t, int64_t>> order(static_cast<size_t>(n));
+    for (int64_t i = 0; i < n; ++i) {
+      uint64_t key = 0;
+      if (tile_order) {
+        RL_ASSIGN_OR_RETURN(const TileId t, store->tiling().TileFor(Position(i, area)));
+        key = t.value();
+      }
+      order[static_cast<size_t>(i)] = {key, i};
+    }
+    std::sort(order.begin(), order.end());
     double write_s = 0.0, write_cpu_s = 0.0;
     for (int64_t start = 0; start < n; start += batch_size) {
       EditBatch batch;
       batch.author = "bench-scale";
       const int64_t end = std::min(n, start + batch_size);
       batch.upserts.reserve(static_cast<size_t>(end - start));
-      for (int64_t i = start; i < end; ++i) batch.upserts.push_back(Synthetic(i, area, &rng));
+      for (int64_t k = start; k < end; ++k) {
+        batch.upserts.push_back(Synthetic(order[static_cast<size_t>(k)].second, area));
+      }
       const auto t0 = Clock::now();
       const double c0 = ThreadCpuSeconds();
       RL_RETURN_IF_ERROR(store->Apply(batch).status());
@@ -127,8 +153,7 @@ StatusOr<Row> RunOne(int64_t n, const std::string& dir, int64_t queries, double 
   row.bytes = FileSize(path) + FileSize(path + "-wal");
   MapStoreOptions ro;
   ro.read_only = true;
-  ro.read_cache_size_mib = 64;   // The figures in mapdb/README.md were measured with these.
-  ro.read_mmap_size_mib = 256;
+  // The library's default page cache and mmap window (what mapserver runs with).
   RL_ASSIGN_OR_RETURN(std::unique_ptr<MapStore> store, OpenMapStore(path, ro));
   RL_ASSIGN_OR_RETURN(const MapInfo info, store->GetMapInfo());
   row.tiles = info.tile_count;
@@ -180,6 +205,8 @@ int RunBenchScaleCommand(int argc, const char* const* argv) {
   int64_t queries = 2000, batch_size = 100000;
   double density = 1000.0;
   bool keep = false;
+  std::string order = "tile";
+  int64_t page_size = MapStoreOptions{}.page_size_bytes;
   FlagParser flags("mapctl bench-scale",
                    "Builds synthetic maps (40% poles, 30% trees, 15% corners, 15% walls, uniform "
                    "at a city density over a square in central Germany) of each size, then "
@@ -192,9 +219,16 @@ int RunBenchScaleCommand(int argc, const char* const* argv) {
   flags.AddInt("batch-size", &batch_size, "landmarks per write transaction");
   flags.AddDouble("density-per-km2", &density, "landmarks per square kilometre");
   flags.AddBool("keep", &keep, "keep the databases");
+  flags.AddInt("page-size", &page_size, "page size of the new map files, bytes");
+  flags.AddString("order", &order,
+                  "write order: tile (sorted by tile, as mapctl import writes) or random");
   int code = 0;
   if (!ParseFlags(&flags, argc, argv, &code)) return code;
   StatusOr<std::vector<double>> sizes = ParseNumberList(sizes_text, "--sizes", 0);
+  if (order != "tile" && order != "random") {
+    std::fprintf(stderr, "error: --order must be tile or random, not '%s'\n", order.c_str());
+    return 2;
+  }
   if (!sizes.ok() || queries < 1 || batch_size < 1 || density <= 0) {
     std::fprintf(stderr, "error: %s\n",
                  !sizes.ok() ? sizes.status().message().c_str() : "--queries, --batch-size and --density-per-km2 must be > 0");
@@ -211,7 +245,7 @@ int RunBenchScaleCommand(int argc, const char* const* argv) {
       std::fprintf(stderr, "error: --sizes: %g is not a positive size\n", s);
       return 2;
     }
-    StatusOr<Row> r = RunOne(n, dir, queries, density, batch_size, keep);
+    StatusOr<Row> r = RunOne(n, dir, queries, density, batch_size, order == "tile", page_size, keep);
     if (!r.ok()) {
       std::fprintf(stderr, "error: size %lld: %s\n", static_cast<long long>(n), r.status().ToString().c_str());
       return 1;

@@ -404,6 +404,11 @@ TEST(SqliteMapStore, QueryAgreesWithTheSqlite3Tool) {
     batch.upserts.push_back(MakePoint("p" + std::to_string(i), LandmarkClass::kPole,
                                       kHamburgLat + u(rng), kHamburgLon + u(rng)));
   }
+  for (int i = 0; i < 200; ++i) {  // Walls of ~20 m.
+    const double lat = kHamburgLat + u(rng), lon = kHamburgLon + u(rng);
+    batch.upserts.push_back(MakeLine("w" + std::to_string(i), LandmarkClass::kWall,
+                                     {LatLon{lat, lon}, LatLon{lat + 0.0001, lon + 0.0002}}));
+  }
   ASSERT_TRUE(store->Apply(batch).ok());
   const TileId t = store->tiling().TileFor(LatLon{kHamburgLat, kHamburgLon}).value();
   const Tile tile = store->GetTile(t).value();
@@ -414,10 +419,12 @@ TEST(SqliteMapStore, QueryAgreesWithTheSqlite3Tool) {
       std::to_string(t.value()) + " AND state = 0 ORDER BY id'");
   EXPECT_EQ(ours, theirs);
   EXPECT_GT(tile.landmarks.size(), 10u);
-  // The bbox query against the R*Tree queried by the tool (a box with a margin: the tool sees
-  // float32 boxes, so only landmarks well inside or outside are compared).
+  // The walls of the bbox query against the R*Tree queried by the tool (a box with a margin: the
+  // tool sees float32 boxes, so only walls well inside or outside are compared). The R*Tree holds
+  // the walls only (schema version 4).
   LandmarkQuery q;
   q.bbox = GeoBox{kHamburgLon - 0.002, kHamburgLat - 0.001, kHamburgLon + 0.001, kHamburgLat + 0.002};
+  q.classes = {LandmarkClass::kWall};
   const LandmarkList list = store->QueryLandmarks(q).value();
   char sql[512];
   std::snprintf(sql, sizeof(sql),
@@ -426,7 +433,8 @@ TEST(SqliteMapStore, QueryAgreesWithTheSqlite3Tool) {
                 q.bbox.min_lon_deg, q.bbox.max_lon_deg, q.bbox.min_lat_deg, q.bbox.max_lat_deg);
   const int tool_count = std::atoi(RunCommand("sqlite3 " + path + " '" + sql + "'").c_str());
   EXPECT_NEAR(static_cast<int>(list.landmarks.size()), tool_count, 1);
-  EXPECT_GT(tool_count, 20);
+  EXPECT_GT(tool_count, 10);
+  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT count(*) FROM landmark_rtree'"), "200\n");
 }
 
 }  // namespace

@@ -1,0 +1,314 @@
+// Schema version 4 (mapdb/sqlite_schema.cc): landmark rows clustered by tile, the R*Tree for
+// polylines only, box queries for points through the tiles. Checked against a brute-force scan,
+// the sqlite3 tool, and a version-3 file upgraded in place.
+
+#include <algorithm>
+#include <cstdio>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "mapdb/landmark_proto.h"
+#include "mapdb/map_store.h"
+#include "mapdb/sqlite_db.h"
+#include "mapdb/sqlite_landmark_row.h"
+#include "mapdb/sqlite_schema.h"
+#include "tests/helpers/mapdb_fixtures.h"
+#include "tests/helpers/test_paths.h"
+
+namespace rl::mapdb {
+namespace {
+
+using ::rl::testing::kHamburgLat;
+using ::rl::testing::kHamburgLon;
+using ::rl::testing::MakeLine;
+using ::rl::testing::MakePoint;
+using ::rl::testing::MakeTempStore;
+
+std::string RunCommand(const std::string& cmd) {
+  std::string out;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
+  pclose(p);
+  return out;
+}
+
+// Every landmark of the store (ids 1..max), all states.
+std::vector<Landmark> AllLandmarks(const MapStore& store) {
+  std::vector<Landmark> out;
+  for (int64_t id = 1;; ++id) {
+    StatusOr<Landmark> l = store.GetLandmark(LandmarkId(id));
+    if (!l.ok()) break;
+    out.push_back(std::move(l).value());
+  }
+  return out;
+}
+
+// The ids a box query must return: geometry bbox intersects, class and state filters.
+std::vector<int64_t> BruteForce(const std::vector<Landmark>& all, const LandmarkQuery& q) {
+  std::vector<int64_t> ids;
+  for (const Landmark& l : all) {
+    GeoBox b = GeoBox::Empty();
+    for (const LatLon& p : l.geometry_wgs84) b.Extend(p);
+    if (!b.Intersects(q.bbox)) continue;
+    if (!q.include_inactive && l.state != LandmarkState::kActive) continue;
+    if (!q.classes.empty() &&
+        std::find(q.classes.begin(), q.classes.end(), l.landmark_class) == q.classes.end()) {
+      continue;
+    }
+    ids.push_back(l.id.value());
+  }
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+std::vector<int64_t> Ids(const LandmarkList& list) {
+  std::vector<int64_t> ids;
+  for (const Landmark& l : list.landmarks) ids.push_back(l.id.value());
+  return ids;
+}
+
+// A store edited by random batches over ~16 tiles: points, walls crossing borders, moves,
+// retirements, proposals (tests/helpers/mapdb_fixtures.h).
+std::vector<LandmarkId> FillRandomly(MapStore* store, uint32_t seed, int batches) {
+  testing::RandomEditor editor(seed, LatLon{kHamburgLat, kHamburgLon}, 0.01);
+  std::vector<LandmarkId> known;
+  for (int i = 0; i < batches; ++i) {
+    const EditBatch batch = editor.NextBatch(known, 40);
+    const StatusOr<EditResult> r = store->Apply(batch);
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    if (!r.ok()) break;
+    for (LandmarkId id : r->upsert_ids) known.push_back(id);
+  }
+  return known;
+}
+
+GeoBox AreaBox() {
+  return GeoBox{kHamburgLon - 0.02, kHamburgLat - 0.02, kHamburgLon + 0.02, kHamburgLat + 0.02};
+}
+
+TEST(ClusteredStore, BoxQueriesAgreeWithABruteForceScan) {
+  auto store = MakeTempStore();
+  FillRandomly(store.get(), 5, 60);
+  const std::vector<Landmark> all = AllLandmarks(*store);
+  ASSERT_GT(all.size(), 300u);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> centre(-0.012, 0.012);
+  std::uniform_real_distribution<double> half(0.00005, 0.006);  // 10 m .. 1.3 km boxes.
+  for (int i = 0; i < 200; ++i) {
+    const double lat = kHamburgLat + centre(rng), lon = kHamburgLon + centre(rng);
+    const double h = half(rng);
+    LandmarkQuery q;
+    q.bbox = GeoBox{lon - h, lat - 0.6 * h, lon + h, lat + 0.6 * h};
+    q.include_inactive = i % 3 == 0;
+    if (i % 4 == 1) q.classes = {LandmarkClass::kWall};
+    if (i % 4 == 2) q.classes = {LandmarkClass::kPole, LandmarkClass::kTree};
+    const LandmarkList list = store->QueryLandmarks(q).value();
+    EXPECT_EQ(Ids(list), BruteForce(all, q)) << "query " << i;
+    EXPECT_FALSE(list.truncated);
+  }
+  // A box of more tiles than the query reads one by one (the whole world): one table scan.
+  LandmarkQuery world;
+  world.bbox = GeoBox{-180.0, -85.0, 180.0, 85.0};
+  world.include_inactive = true;
+  const LandmarkList everything = store->QueryLandmarks(world).value();
+  EXPECT_EQ(everything.landmarks.size(), all.size());
+  EXPECT_EQ(Ids(everything), BruteForce(all, world));
+  // Truncation keeps the lowest ids, as the answer is ordered by id.
+  world.max_results = 7;
+  const LandmarkList first = store->QueryLandmarks(world).value();
+  EXPECT_TRUE(first.truncated);
+  const std::vector<int64_t> expected = BruteForce(all, world);
+  EXPECT_EQ(Ids(first), std::vector<int64_t>(expected.begin(), expected.begin() + 7));
+  // Tile-frame geometry is filled on every answer.
+  for (const Landmark& l : first.landmarks) {
+    EXPECT_EQ(l.geometry_in_tile_m.size(), l.geometry_wgs84.size());
+  }
+}
+
+TEST(ClusteredStore, RowsAreKeyedByTileAndTheRtreeHoldsPolylinesOnly) {
+  std::string path;
+  auto store = MakeTempStore(&path);
+  EditBatch batch;
+  batch.upserts.push_back(MakePoint("p", LandmarkClass::kPole, kHamburgLat, kHamburgLon));
+  batch.upserts.push_back(MakeLine("w", LandmarkClass::kWall,
+                                   {LatLon{kHamburgLat, kHamburgLon},
+                                    LatLon{kHamburgLat + 0.0001, kHamburgLon + 0.0001}}));
+  const EditResult r = store->Apply(batch).value();
+  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT id FROM landmark_rtree'"),
+            std::to_string(r.upsert_ids[1].value()) + "\n");
+  const std::string schema = RunCommand("sqlite3 " + path + " '.schema landmarks'");
+  EXPECT_NE(schema.find("PRIMARY KEY (master_tile, id)"), std::string::npos) << schema;
+  EXPECT_NE(schema.find("WITHOUT ROWID"), std::string::npos) << schema;
+  // The tile read is one range of the primary key, no index and no sort.
+  const std::string plan = RunCommand(
+      "sqlite3 " + path + " 'EXPLAIN QUERY PLAN SELECT id FROM landmarks WHERE master_tile = 5 "
+      "AND state = 0 ORDER BY id'");
+  EXPECT_NE(plan.find("USING PRIMARY KEY (master_tile=?)"), std::string::npos) << plan;
+  EXPECT_EQ(plan.find("TEMP B-TREE"), std::string::npos) << plan;
+
+  // The wall becomes a point (its R*Tree entry goes), then a wall again in another tile (the
+  // row moves to that tile's key range).
+  EditBatch to_point;
+  to_point.upserts.push_back(MakePoint("w", LandmarkClass::kWall, kHamburgLat, kHamburgLon));
+  to_point.upserts[0].geometry_wgs84 = {LatLon{kHamburgLat, kHamburgLon}};
+  to_point.upserts[0].landmark_class = LandmarkClass::kTree;
+  ASSERT_TRUE(store->Apply(to_point).ok());
+  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT count(*) FROM landmark_rtree'"), "0\n");
+  LandmarkQuery q;
+  q.bbox = GeoBox{kHamburgLon - 0.0001, kHamburgLat - 0.0001, kHamburgLon + 0.0001,
+                  kHamburgLat + 0.0001};
+  EXPECT_EQ(store->QueryLandmarks(q).value().landmarks.size(), 2u);
+  const LatLon far{kHamburgLat + 0.05, kHamburgLon + 0.05};
+  EditBatch move;
+  move.upserts.push_back(MakeLine("w", LandmarkClass::kWall,
+                                  {far, LatLon{far.lat_deg + 0.0001, far.lon_deg}}));
+  ASSERT_TRUE(store->Apply(move).ok());
+  const Landmark moved = store->GetLandmark(r.upsert_ids[1]).value();
+  EXPECT_EQ(moved.master_tile, store->tiling().TileFor(far).value());
+  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT master_tile FROM landmarks WHERE id = " +
+                       std::to_string(moved.id.value()) + "'"),
+            std::to_string(moved.master_tile.value()) + "\n");
+  EXPECT_EQ(store->QueryLandmarks(q).value().landmarks.size(), 1u);
+  q.bbox = GeoBox{far.lon_deg - 0.001, far.lat_deg - 0.001, far.lon_deg + 0.001, far.lat_deg + 0.001};
+  EXPECT_EQ(store->QueryLandmarks(q).value().landmarks.size(), 1u);
+  EXPECT_EQ(store->GetTile(moved.master_tile).value().landmarks.size(), 1u);
+}
+
+TEST(ClusteredStore, IdsStayUniqueAndIncreasingAcrossRolledBackBatches) {
+  auto store = MakeTempStore();
+  EditBatch a;
+  a.upserts.push_back(MakePoint("a", LandmarkClass::kPole, kHamburgLat, kHamburgLon));
+  EXPECT_EQ(store->Apply(a).value().upsert_ids[0], LandmarkId(1));
+  EditBatch bad;  // Rolled back whole: the id it would have taken is free again.
+  bad.upserts.push_back(MakePoint("b", LandmarkClass::kPole, kHamburgLat, kHamburgLon + 0.1));
+  bad.upserts.push_back(MakePoint("c", LandmarkClass::kPole, 91.0, kHamburgLon));
+  EXPECT_FALSE(store->Apply(bad).ok());
+  EditBatch b;
+  b.upserts.push_back(MakePoint("b", LandmarkClass::kPole, kHamburgLat, kHamburgLon + 0.1));
+  b.upserts.push_back(MakePoint("d", LandmarkClass::kTree, kHamburgLat, kHamburgLon - 0.1));
+  const EditResult r = store->Apply(b).value();
+  // Ids are given in tile order ("d" lies west of "b"), and come back in input order.
+  EXPECT_EQ(r.upsert_ids, (std::vector<LandmarkId>{LandmarkId(3), LandmarkId(2)}));
+  EXPECT_EQ(store->GetLandmarkBySourceId("d").value().id, LandmarkId(2));
+  EXPECT_EQ(store->GetLandmarkBySourceId("b").value().id, LandmarkId(3));
+}
+
+// The comparable content of a tile and of its changes since a revision.
+std::string TileText(const Tile& t) {
+  proto::v1::Tile pb;
+  ToProto(t, &pb);
+  return pb.SerializeAsString();
+}
+
+std::string ChangesText(const TileChanges& c) {
+  proto::v1::TileChanges pb;
+  ToProto(c, &pb);
+  return pb.SerializeAsString();
+}
+
+// Writes `from` (a version-4 file) as the version-3 program stored it: rowid landmarks table
+// with an index by tile, every landmark (points too) in the R*Tree.
+void WriteVersion3Copy(const std::string& from, const std::string& to) {
+  auto c = sqlite::Connection::Open(to, /*read_only=*/false, /*create=*/true).value();
+  ASSERT_TRUE(c->Exec("CREATE TABLE schema_version (version INTEGER PRIMARY KEY, "
+                      "applied_unix_s REAL NOT NULL, summary TEXT NOT NULL)").ok());
+  for (int v = 1; v <= 3; ++v) {
+    ASSERT_TRUE(c->Exec(sqlite::Migrations()[v - 1].sql).ok()) << v;
+    ASSERT_TRUE(c->Exec("INSERT INTO schema_version VALUES (" + std::to_string(v) + ", 0, 'v')").ok());
+  }
+  ASSERT_TRUE(c->Exec("ATTACH '" + from + "' AS v4").ok());
+  const char* kColumns =
+      "id, source_id, class, state, master_tile, revision, content_hash, geometry, cov_ee_m2, "
+      "cov_en_m2, cov_nn_m2, source, dataset, drive_ids, observation_count, first_seen_unix_s, "
+      "last_seen_unix_s, properties";
+  ASSERT_TRUE(c->Exec(std::string("INSERT INTO landmarks (") + kColumns + ") SELECT " + kColumns +
+                      " FROM v4.landmarks ORDER BY id").ok());
+  for (const char* table : {"meta", "revisions", "tiles", "border_refs", "class_counts",
+                            "change_log", "landmark_rtree"}) {
+    ASSERT_TRUE(c->Exec(std::string("INSERT INTO ") + table + " SELECT * FROM v4." + table).ok())
+        << table;
+  }
+  // Version 3 indexed points in the R*Tree too.
+  sqlite::Statement* points =
+      c->Prepare("SELECT id, geometry FROM landmarks WHERE length(geometry) = 16").value();
+  std::vector<std::pair<int64_t, LatLon>> boxes;
+  while (points->Step().value()) {
+    boxes.emplace_back(points->Int(0), sqlite::DecodeGeometry(points->Blob(1)).value()[0]);
+  }
+  points->Reset();
+  sqlite::Statement* insert =
+      c->Prepare("INSERT INTO landmark_rtree VALUES (?1, ?2, ?2, ?3, ?3)").value();
+  for (const auto& [id, p] : boxes) {
+    insert->Reset().Bind(1, id).Bind(2, p.lon_deg).Bind(3, p.lat_deg);
+    ASSERT_TRUE(insert->Run().ok());
+  }
+  ASSERT_TRUE(c->Exec("DETACH v4").ok());
+}
+
+TEST(ClusteredStore, MigratesAVersion3FileKeepingTilesChangesAndQueries) {
+  std::string path4;
+  auto store = MakeTempStore(&path4);
+  FillRandomly(store.get(), 9, 30);
+  const Revision head = store->GetRevision().value();
+  ASSERT_GT(head.value(), 20);
+  const std::vector<TileRef> tiles = store->TilesInBox(AreaBox(), 1000).value();
+  ASSERT_GT(tiles.size(), 8u);
+  std::vector<std::string> tile_texts, change_texts;
+  for (const TileRef& t : tiles) {
+    tile_texts.push_back(TileText(store->GetTile(t.id).value()));
+    for (int64_t since = 0; since <= head.value(); since += 3) {
+      change_texts.push_back(ChangesText(store->GetTileChanges(t.id, Revision(since)).value()));
+    }
+  }
+  LandmarkQuery everything;
+  everything.bbox = AreaBox();
+  everything.include_inactive = true;
+  const std::vector<int64_t> all_ids = Ids(store->QueryLandmarks(everything).value());
+  const std::vector<Landmark> all = AllLandmarks(*store);
+  ASSERT_EQ(all_ids.size(), all.size());
+  const size_t num_lines = static_cast<size_t>(std::count_if(
+      all.begin(), all.end(), [](const Landmark& l) { return l.geometry_wgs84.size() > 1; }));
+  store.reset();
+
+  const std::string path3 = testing::MakeTempDir("rl_mapdb_v3") + "/v3.sqlite";
+  WriteVersion3Copy(path4, path3);
+  ASSERT_EQ(RunCommand("sqlite3 " + path3 + " 'SELECT count(*) FROM landmark_rtree'"),
+            std::to_string(all_ids.size()) + "\n");
+  ASSERT_EQ(RunCommand("sqlite3 " + path3 + " 'SELECT max(version) FROM schema_version'"), "3\n");
+
+  auto upgraded = OpenMapStore(path3).value();
+  EXPECT_EQ(upgraded->SchemaVersion(), 4);
+  EXPECT_EQ(upgraded->GetRevision().value(), head);
+  size_t k = 0;
+  for (size_t i = 0; i < tiles.size(); ++i) {
+    EXPECT_EQ(TileText(upgraded->GetTile(tiles[i].id).value()), tile_texts[i]) << "tile " << i;
+    for (int64_t since = 0; since <= head.value(); since += 3) {
+      EXPECT_EQ(ChangesText(upgraded->GetTileChanges(tiles[i].id, Revision(since)).value()),
+                change_texts[k++])
+          << "tile " << i << " since " << since;
+    }
+  }
+  EXPECT_EQ(Ids(upgraded->QueryLandmarks(everything).value()), all_ids);
+  EXPECT_EQ(RunCommand("sqlite3 " + path3 + " 'SELECT count(*) FROM landmark_rtree'"),
+            std::to_string(num_lines) + "\n");
+  // Writing goes on: new ids after the highest, an edit of an old landmark is a modify.
+  EditBatch more;
+  more.upserts.push_back(MakePoint("after-upgrade", LandmarkClass::kPole, kHamburgLat, kHamburgLon));
+  const EditResult r = upgraded->Apply(more).value();
+  EXPECT_EQ(r.upsert_ids[0].value(), all.back().id.value() + 1);
+  EXPECT_EQ(r.revision.value(), head.value() + 1);
+  upgraded.reset();
+  EXPECT_EQ(RunCommand("sqlite3 " + path3 + " 'PRAGMA integrity_check'"), "ok\n");
+  EXPECT_EQ(RunCommand("sqlite3 " + path3 + " 'SELECT group_concat(version) FROM schema_version'"),
+            "1,2,3,4\n");
+}
+
+}  // namespace
+}  // namespace rl::mapdb
