@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job on the embedded defaults: install packages, build, simulate a city drive with
 # the bundled Hamburg world, import the drive's prior map into SQLite, serve it with mapserver
-# on loopback, localize the drive against the map, print the accuracy table, and leave the
-# server (and its web page) up.
+# on loopback, localize the drive against the server over HTTP (map tiles around the vehicle,
+# observation batches pushed back with a vehicle token), print the accuracy table, and leave the
+# server up with its operator page and the drive's report.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -90,19 +91,50 @@ for _ in $(seq 1 50); do
 done
 curl -fsS "http://127.0.0.1:$PORT/api/v1/map?format=json"; echo
 
-MAP_SOURCE="$OUT/map.sqlite"
-if "$BIN/localizer" run --help 2>/dev/null | grep -q "http://"; then
-  MAP_SOURCE="http://127.0.0.1:$PORT"
-fi
-step "Localizing the drive (sensors: $SENSORS, map: $MAP_SOURCE) -> $OUT/run"
-"$BIN/localizer" run --drive "$OUT/drive" --out "$OUT/run" --map "$MAP_SOURCE" --sensors "$SENSORS"
+MAP_URL="http://127.0.0.1:$PORT"
+step "Localizing the drive against $MAP_URL (sensors: $SENSORS), pushing observations -> $OUT/run"
+# A fresh run folder: its tile cache and upload queue start empty (a kept queue would be sent
+# first, which is right for a vehicle but not for a demonstration).
+rm -rf "$OUT/run"
+RL_VEHICLE_TOKEN="$VEHICLE_TOKEN" "$BIN/localizer" run --drive "$OUT/drive" --out "$OUT/run" \
+  --map "$MAP_URL" --vehicle-id demo-vehicle --sensors "$SENSORS" >"$OUT/run.json"
 
 step "Accuracy against the simulator's truth -> $OUT/report"
-"$BIN/localizer" eval --drive "$OUT/drive" --run "$OUT/run" --report "$OUT/report"
+"$BIN/localizer" eval --drive "$OUT/drive" --run "$OUT/run" --report "$OUT/report" | tee "$OUT/accuracy.txt"
+
+step "What the server received and proposed (GET /api/v1/fleet/stats, after its next merge pass)"
+# mapserver merges every --merge-interval-s (10 s): wait (at most 60 s) until it merged this drive.
+STATS=""
+for _ in $(seq 1 120); do
+  STATS="$(curl -fsS "$MAP_URL/api/v1/fleet/stats?format=json")"
+  if echo "$STATS" | /usr/bin/python3 -c '
+import json, sys
+d = json.load(sys.stdin)
+get = lambda k, c: int(d.get(k, d.get(c, 0)))
+sys.exit(0 if get("merged_batch_seq", "mergedBatchSeq") >= get("last_batch_seq", "lastBatchSeq") else 1)'; then
+    break
+  fi
+  sleep 0.5
+done
+echo "$STATS"
+# The drive's report beside the operator page (the static handler serves plain file names).
+cp "$OUT/report/cdf.svg" "$OUT/web/report-cdf.svg"
+cp "$OUT/report/path.svg" "$OUT/web/report-path.svg"
+cp "$OUT/report/eval.json" "$OUT/web/report-eval.json"
+cp "$OUT/run/run_summary.json" "$OUT/web/report-run-summary.json"
+{
+  echo '<!doctype html><html><head><meta charset="utf-8"><title>Drive report</title></head><body>'
+  echo "<h1>Drive report: $(basename "$OUT")/drive, seed $SEED, ${DURATION} s, sensors $SENSORS</h1>"
+  echo "<p>Localized against <a href=\"/\">the map server</a> over HTTP; observations pushed as demo-vehicle.</p>"
+  echo '<pre>'; sed 's/&/\&amp;/g; s/</\&lt;/g' "$OUT/accuracy.txt"; echo '</pre>'
+  echo '<p><a href="report-run-summary.json">run_summary.json</a> &middot; <a href="report-eval.json">eval.json</a></p>'
+  echo '<img src="report-cdf.svg" alt="error CDF"><img src="report-path.svg" alt="error along the path">'
+  echo '</body></html>'
+} >"$OUT/web/report.html"
 
 echo
-echo "Report: $OUT/report (SVG plots, JSON figures)"
-echo "Operator page: http://127.0.0.1:$PORT/   (operator token: $OPERATOR_TOKEN)"
+echo "Report: $OUT/report (SVG plots, JSON figures), on the web: $MAP_URL/report.html"
+echo "Operator page: $MAP_URL/   (operator token: $OPERATOR_TOKEN)"
 echo "Map API: http://127.0.0.1:$PORT/api/v1/map?format=json, /api/v1/tiles?lat=..&lon=..&radius_m=.., /metrics"
 if [ "$WAIT" = 1 ]; then
   echo "The map server stays up; press Ctrl-C to stop it."

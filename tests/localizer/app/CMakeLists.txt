@@ -1,0 +1,13 @@
+# localizer/app end to end: drivesim, mapctl, mapserver and localizer as real processes.
+if(TARGET rl_server_test_helpers AND TARGET rl_eval)
+  rl_add_test(app_run_http_map_test
+    SOURCES run_http_map_test.cc
+    LIBS rl_server_test_helpers rl_eval rl_io rl_mapdb rl_test_helpers)
+  add_dependencies(app_run_http_map_test localizer mapserver mapctl drivesim)
+endif()
+if(TARGET rl_client AND TARGET rl_mapdb)
+  # The reporter is compiled into the localizer binary; the test builds its one source file.
+  rl_add_test(app_observation_reporter_test
+    SOURCES observation_reporter_test.cc ${CMAKE_SOURCE_DIR}/localizer/app/run_observations.cc
+    LIBS rl_client rl_mapdb rl_slam rl_common)
+endif()
