@@ -7,6 +7,7 @@
 
 #include "common/flags.h"
 #include "localizer/radar/aggregation.h"
+#include "localizer/radar/calibration.h"
 #include "localizer/radar/ego_motion_tracker.h"
 #include "localizer/radar/features.h"
 
@@ -55,17 +56,21 @@ std::string SensorSelection::ToString() const {
 
 namespace {
 
-slam::TwistSample FromOdometry(const OdometrySample& o, const Eigen::Matrix3d* cov_omega_vx_vy) {
+slam::TwistSample FromOdometry(const OdometrySample& o, const Eigen::Matrix3d* cov_omega_vx_vy,
+                               const RunInputOptions& options) {
   slam::TwistSample s;
   s.t = o.t;
   s.source = slam::MeasurementSource::kRadar;
   s.vx_mps = o.vx_mps;
   s.vy_mps = o.vy_mps;
   s.yaw_rate_radps = o.yaw_rate_radps;
+  s.sigma_vx_mps = options.radar_min_sigma_vx_mps;
+  s.sigma_vy_mps = options.radar_min_sigma_vy_mps;
+  s.sigma_yaw_rate_radps = options.radar_min_sigma_yaw_rate_radps;
   if (cov_omega_vx_vy != nullptr) {
-    s.sigma_yaw_rate_radps = std::sqrt(std::max(0.0, (*cov_omega_vx_vy)(0, 0)));
-    s.sigma_vx_mps = std::sqrt(std::max(0.0, (*cov_omega_vx_vy)(1, 1)));
-    s.sigma_vy_mps = std::sqrt(std::max(0.0, (*cov_omega_vx_vy)(2, 2)));
+    s.sigma_yaw_rate_radps = std::max(s.sigma_yaw_rate_radps, std::sqrt(std::max(0.0, (*cov_omega_vx_vy)(0, 0))));
+    s.sigma_vx_mps = std::max(s.sigma_vx_mps, std::sqrt(std::max(0.0, (*cov_omega_vx_vy)(1, 1))));
+    s.sigma_vy_mps = std::max(s.sigma_vy_mps, std::sqrt(std::max(0.0, (*cov_omega_vx_vy)(2, 2))));
   }
   if (o.status.has_value() && *o.status == OdometryStatus::kPredicted) {
     // A prediction from the regression (paper Step 4a): trusted less.
@@ -76,35 +81,72 @@ slam::TwistSample FromOdometry(const OdometrySample& o, const Eigen::Matrix3d* c
   return s;
 }
 
-// Radar odometry (paper Sec. III-B) over all scans at its output rate.
-Status ComputeRadarOdometry(const io::DriveLog& log, const std::vector<RadarScan>& scans, RunInputs* in,
+// Linear interpolation of the odometry's accepted output: the reference of the self-calibration.
+std::optional<Eigen::Vector3d> InterpolateOdometry(const std::vector<OdometrySample>& s, Timestamp t) {
+  auto it = std::lower_bound(s.begin(), s.end(), t, [](const OdometrySample& a, Timestamp v) { return a.t < v; });
+  if (it == s.begin() || it == s.end()) return std::nullopt;
+  const OdometrySample& a = *(it - 1);
+  const OdometrySample& b = *it;
+  if (a.status != OdometryStatus::kOk || b.status != OdometryStatus::kOk) return std::nullopt;
+  const double f = (t - a.t) / std::max(1e-9, b.t - a.t);
+  return Eigen::Vector3d(a.yaw_rate_radps + f * (b.yaw_rate_radps - a.yaw_rate_radps),
+                         a.vx_mps + f * (b.vx_mps - a.vx_mps), a.vy_mps + f * (b.vy_mps - a.vy_mps));
+}
+
+struct OdometryPass {
+  std::vector<OdometrySample> samples;
+  std::vector<Eigen::Matrix3d> covariances;
+  std::vector<radar::CalibrationObservation> observations;
+  int issues = 0;
+};
+
+OdometryPass RunOdometry(const std::vector<RadarScan>& scans, const std::vector<radar::RadarSensor>& sensors,
+                         bool collect_observations) {
+  const radar::RadarOdometryOptions options;
+  radar::RadarOdometry odometry(sensors, options);
+  OdometryPass pass;
+  radar::RunOverScans(
+      &odometry, scans, options,
+      [&](const radar::OdometryCycle& c) {
+        if (collect_observations) radar::AppendCalibrationObservations(c, &pass.observations);
+        if (c.status == OdometryStatus::kFailed) return;
+        OdometrySample o;
+        o.t = c.t;
+        o.yaw_rate_radps = c.motion[0];
+        o.vx_mps = c.motion[1];
+        o.vy_mps = c.motion[2];
+        o.status = c.status;
+        pass.samples.push_back(o);
+        pass.covariances.push_back(c.covariance);
+      },
+      [&](const Status&) { ++pass.issues; });
+  return pass;
+}
+
+// Radar odometry (paper Sec. III-B) over all scans at its output rate, with the offline
+// self-calibration (Step 3b) when asked. `sensors` receives the mountings used.
+Status ComputeRadarOdometry(const io::DriveLog& log, const std::vector<RadarScan>& scans,
+                            const RunInputOptions& options, RunInputs* in, std::vector<radar::RadarSensor>* sensors,
                             std::ostream& progress) {
-  radar::RadarOdometryOptions options;
-  radar::RadarOdometry odometry(radar::RadarSensorsFromDrive(log.info()), options);
-  const double period = 1.0 / options.output_rate_hz;
-  size_t next = 0;
-  int rejected = 0;
-  const double t0 = scans.front().t.seconds + options.window_s;
-  const double t1 = scans.back().t.seconds;
-  for (double t = t0; t <= t1 + 1e-9; t += period) {
-    while (next < scans.size() && scans[next].t.seconds <= t) {
-      if (!odometry.AddScan(scans[next]).ok()) ++rejected;
-      ++next;
-    }
-    const radar::OdometryCycle c = odometry.ComputeCycle(Timestamp(t));
-    if (c.status == OdometryStatus::kFailed) continue;
-    OdometrySample o;
-    o.t = c.t;
-    o.yaw_rate_radps = c.motion[0];
-    o.vx_mps = c.motion[1];
-    o.vy_mps = c.motion[2];
-    o.status = c.status;
-    in->radar_odometry.push_back(o);
-    in->twists.push_back(FromOdometry(o, &c.covariance));
+  *sensors = radar::RadarSensorsFromDrive(log.info());
+  OdometryPass pass = RunOdometry(scans, *sensors, options.radar_self_calibration);
+  if (options.radar_self_calibration && !pass.observations.empty()) {
+    const std::vector<OdometrySample>& samples = pass.samples;
+    radar::SetReferenceMotion([&](Timestamp t) { return InterpolateOdometry(samples, t); }, &pass.observations);
+    const radar::Calibration calibration =
+        radar::CalibrateOffline(pass.observations, *sensors, radar::CalibrationOptions{});
+    *sensors = calibration.Apply(*sensors);
+    pass = RunOdometry(scans, *sensors, false);
+    in->radar_calibrated = true;
+    in->notes.push_back("radar: mountings self-calibrated (Step 3b offline, radar odometry as reference)");
+  }
+  for (size_t k = 0; k < pass.samples.size(); ++k) {
+    in->radar_odometry.push_back(pass.samples[k]);
+    in->twists.push_back(FromOdometry(pass.samples[k], &pass.covariances[k], options));
   }
   in->radar_odometry_computed = true;
   progress << "run: radar odometry: " << in->radar_odometry.size() << " cycles";
-  if (rejected > 0) progress << " (" << rejected << " scans skipped)";
+  if (pass.issues > 0) progress << " (" << pass.issues << " scans skipped)";
   progress << "\n";
   return Status::Ok();
 }
@@ -112,7 +154,8 @@ Status ComputeRadarOdometry(const io::DriveLog& log, const std::vector<RadarScan
 // Radar features (paper Sec. III-C) on 400 ms windows, compensated with the radar odometry
 // (or the wheel odometry when the radar odometry is absent).
 void ComputeRadarFeatures(const io::DriveLog& log, const std::vector<RadarScan>& scans,
-                          const std::vector<OdometrySample>& motion_samples, const RunInputOptions& options,
+                          const std::vector<OdometrySample>& motion_samples,
+                          const std::vector<radar::RadarSensor>& calibrated, const RunInputOptions& options,
                           RunInputs* in, std::ostream& progress) {
   radar::MotionStream motion(motion_samples);
   if (motion.empty()) {
@@ -122,6 +165,13 @@ void ComputeRadarFeatures(const io::DriveLog& log, const std::vector<RadarScan>&
   radar::AggregationOptions agg;
   agg.window_s = options.feature_window_s;
   agg.stride_s = options.feature_stride_s;
+  DriveInfo info = log.info();
+  for (const radar::RadarSensor& r : calibrated) {
+    for (SensorInfo& sensor : info.sensors) {
+      if (sensor.id == r.id) sensor.T_vehicle_sensor = SE2(r.x_m, r.y_m, r.yaw_rad);
+    }
+    agg.scale_factors.push_back({r.id, r.alpha_doppler, r.alpha_azimuth});
+  }
   const radar::FeatureOptions feature_options;
   const std::vector<Timestamp> ends = radar::WindowEnds(scans.front().t, scans.back().t, agg);
   size_t begin = 0;
@@ -131,7 +181,7 @@ void ComputeRadarFeatures(const io::DriveLog& log, const std::vector<RadarScan>&
     size_t end = begin;
     while (end < scans.size() && scans[end].t <= t_end) ++end;
     const std::vector<RadarScan> window_scans(scans.begin() + begin, scans.begin() + end);
-    const radar::AggregatedWindow window = radar::AggregateWindow(window_scans, log.info(), motion, t_end, agg);
+    const radar::AggregatedWindow window = radar::AggregateWindow(window_scans, info, motion, t_end, agg);
     if (window.num_static == 0) continue;
     const radar::FeatureExtraction x = radar::ExtractFeatures(window, feature_options);
     slam::ObservationBatch batch;
@@ -245,6 +295,7 @@ StatusOr<RunInputs> LoadRunInputs(const io::DriveLog& log, const SensorSelection
   }
   if (sensors.radar && log.Has(io::Stream::kRadar)) {
     std::vector<RadarScan> scans;
+    std::vector<radar::RadarSensor> sensors_used;  // Empty: drive.json's mountings.
     const bool need_scans = options.odometry_file.empty() || options.features_file.empty();
     if (need_scans) {
       progress << "run: reading " << log.PathOf(io::Stream::kRadar) << "\n";
@@ -254,11 +305,13 @@ StatusOr<RunInputs> LoadRunInputs(const io::DriveLog& log, const SensorSelection
     if (!options.odometry_file.empty()) {
       RL_ASSIGN_OR_RETURN(in.radar_odometry, io::ReadAllOdometry(options.odometry_file));
       for (const OdometrySample& o : in.radar_odometry) {
-        if (!o.status.has_value() || *o.status != OdometryStatus::kFailed) in.twists.push_back(FromOdometry(o, nullptr));
+        if (!o.status.has_value() || *o.status != OdometryStatus::kFailed) {
+          in.twists.push_back(FromOdometry(o, nullptr, options));
+        }
       }
       in.notes.push_back("radar odometry read from " + options.odometry_file);
     } else if (!scans.empty()) {
-      RL_RETURN_IF_ERROR(ComputeRadarOdometry(log, scans, &in, progress));
+      RL_RETURN_IF_ERROR(ComputeRadarOdometry(log, scans, options, &in, &sensors_used, progress));
     }
     if (!options.features_file.empty()) {
       RL_ASSIGN_OR_RETURN(std::vector<FeatureRecord> features, io::ReadAllFeatures(options.features_file));
@@ -289,7 +342,7 @@ StatusOr<RunInputs> LoadRunInputs(const io::DriveLog& log, const SensorSelection
           motion.push_back(o);
         }
       }
-      ComputeRadarFeatures(log, scans, motion, options, &in, progress);
+      ComputeRadarFeatures(log, scans, motion, sensors_used, options, &in, progress);
     }
     if (!scans.empty()) {
       span(scans.front().t);

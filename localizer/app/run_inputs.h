@@ -30,6 +30,17 @@ struct RunInputOptions {
   std::string features_file;   // Radar features to use instead of computing them.
   double feature_window_s = 0.4;   // Paper Sec. III-C Step 1: 400 ms aggregation.
   double feature_stride_s = 0.4;   // Non-overlapping windows: no detection is used twice.
+  // Paper Sec. III-B Step 3b offline against the radar odometry itself: the drive's inlier
+  // detections calibrate the mountings and scale factors (relative to each other; a common
+  // rotation stays at drive.json's), then odometry and features run with the result. Off: the
+  // nominal mountings of drive.json.
+  bool radar_self_calibration = true;
+  // Floors on the radar odometry's 1-sigma: its covariance holds the detection noise only, not
+  // the mounting and scale errors left after calibration (measured on the simulated city drive:
+  // yaw rate 0.5-0.9 deg/s, v_x 0.015-0.03 m/s rms against the truth).
+  double radar_min_sigma_vx_mps = 0.03;
+  double radar_min_sigma_vy_mps = 0.05;
+  double radar_min_sigma_yaw_rate_radps = 0.012;
 };
 
 struct RunInputs {
@@ -39,6 +50,7 @@ struct RunInputs {
   std::vector<OdometrySample> radar_odometry;       // What the radar odometry produced.
   bool radar_odometry_computed = false;
   bool radar_features_computed = false;
+  bool radar_calibrated = false;                    // Step 3b ran (radar_self_calibration).
   int radar_features = 0;
   int landmark_observations = 0;
   std::vector<std::string> notes;                   // What was used, what was absent.
