@@ -34,6 +34,9 @@ struct FeaturesArgs {
   double window_s = 0.4;
   double stride_s = 0.4;
   double plot_t = -1.0;
+  std::string config;
+  std::string candidates;
+  int64_t candidates_every = 10;
 };
 
 // The ego-motion for compensation and the Doppler test: --odometry, else the drive's
@@ -97,6 +100,89 @@ Status ApplyCalibration(const std::string& path, DriveInfo* info, radar::Aggrega
   return Status::Ok();
 }
 
+// Reads feature options from a JSON file: {"optics": {...}, "xi": {...}, "points": {...},
+// "lines": {...}, "line_inlier_k_sigma": ..., "min_line_threshold_m": ...}; the keys are the
+// field names of the options structs (localizer/radar/features.h). Unknown keys are errors.
+Status ApplyFeatureConfig(const std::string& path, radar::FeatureOptions* o) {
+  RL_ASSIGN_OR_RETURN(const std::string text, io::ReadTextFile(path));
+  RL_ASSIGN_OR_RETURN(const json::Value doc, json::Parse(text));
+  if (!doc.is_object()) return InvalidArgumentError(path + ": not a JSON object");
+  struct Field {
+    const char* section;
+    const char* key;
+    double* d = nullptr;
+    int* i = nullptr;
+    bool* b = nullptr;
+  };
+  radar::PointFeatureOptions& p = o->points;
+  radar::LineMsacOptions& l = o->lines;
+  const std::vector<Field> fields = {
+      {"optics", "min_samples", nullptr, &o->optics.min_samples},
+      {"optics", "max_eps_m", &o->optics.max_eps_m},
+      {"xi", "xi", &o->xi.xi},
+      {"xi", "min_samples", nullptr, &o->xi.min_samples},
+      {"xi", "min_cluster_size", nullptr, &o->xi.min_cluster_size},
+      {"xi", "predecessor_correction", nullptr, nullptr, &o->xi.predecessor_correction},
+      {"points", "max_object_radius_m", &p.max_object_radius_m},
+      {"points", "max_extent_k_sigma", &p.max_extent_k_sigma},
+      {"points", "max_elongation", &p.max_elongation},
+      {"points", "reachability_trim_factor", &p.reachability_trim_factor},
+      {"points", "isolation_radius_m", &p.isolation_radius_m},
+      {"points", "max_isolation_share", &p.max_isolation_share},
+      {"points", "min_rcs_db", &p.min_rcs_db},
+      {"points", "max_rcs_db", &p.max_rcs_db},
+      {"points", "max_range_m", &p.max_range_m},
+      {"points", "min_points", nullptr, &p.min_points},
+      {"points", "min_scans", nullptr, &p.min_scans},
+      {"points", "min_sigma_m", &p.min_sigma_m},
+      {"lines", "inlier_threshold_m", &l.inlier_threshold_m},
+      {"lines", "sample_radius_m", &l.sample_radius_m},
+      {"lines", "max_hypotheses", nullptr, &l.max_hypotheses},
+      {"lines", "preemptive_subset", nullptr, &l.preemptive_subset},
+      {"lines", "preemptive_keep", nullptr, &l.preemptive_keep},
+      {"lines", "refinement_rounds", nullptr, &l.refinement_rounds},
+      {"lines", "max_gap_m", &l.max_gap_m},
+      {"lines", "min_points", nullptr, &l.min_points},
+      {"lines", "min_length_m", &l.min_length_m},
+      {"lines", "max_thickness_ratio", &l.max_thickness_ratio},
+      {"lines", "max_side_band_share", &l.max_side_band_share},
+      {"lines", "max_lines", nullptr, &l.max_lines},
+      {"lines", "min_point_sigma_m", &l.min_point_sigma_m},
+      {"lines", "merge_collinear", nullptr, nullptr, &l.merge_collinear},
+      {"lines", "merge_angle_rad", &l.merge_angle_rad},
+      {"", "derive_line_threshold", nullptr, nullptr, &o->derive_line_threshold},
+      {"", "line_inlier_k_sigma", &o->line_inlier_k_sigma},
+      {"", "min_line_threshold_m", &o->min_line_threshold_m},
+      {"", "max_line_range_m", &o->max_line_range_m},
+      {"", "min_line_rcs_db", &o->min_line_rcs_db},
+      {"", "max_line_rcs_db", &o->max_line_rcs_db},
+  };
+  auto apply = [&](const std::string& section, const std::string& key, const json::Value& v) -> Status {
+    const std::string where = path + ": " + (section.empty() ? key : section + "." + key);
+    for (const Field& f : fields) {
+      if (section != f.section || key != f.key) continue;
+      if (f.b != nullptr) {
+        if (!v.is_bool()) return InvalidArgumentError(where + ": not a boolean");
+        *f.b = v.as_bool();
+      } else {
+        if (!v.is_number()) return InvalidArgumentError(where + ": not a number");
+        if (f.d != nullptr) *f.d = v.as_number();
+        if (f.i != nullptr) *f.i = static_cast<int>(v.as_number());
+      }
+      return Status::Ok();
+    }
+    return InvalidArgumentError(where + ": unknown option");
+  };
+  for (const auto& [key, value] : doc.as_object()) {
+    if (value.is_object()) {
+      for (const auto& [inner, v] : value.as_object()) RL_RETURN_IF_ERROR(apply(key, inner, v));
+    } else {
+      RL_RETURN_IF_ERROR(apply("", key, value));
+    }
+  }
+  return o->Validate().WithContext(path);
+}
+
 json::Value Position(const LatLon& p) {
   json::Value a = json::Value::MakeArray();
   a.push_back(p.lon_deg);
@@ -131,6 +217,13 @@ int RunFeaturesCommand(int argc, const char* const* argv) {
   flags.AddDouble("window", &args.window_s, "aggregation window (s)");
   flags.AddDouble("stride", &args.stride_s, "time between window ends (s)");
   flags.AddDouble("plot-t", &args.plot_t, "window end time for features_window.svg (default: most features)");
+  flags.AddString("config", &args.config,
+                  "feature options as JSON ({\"points\": {\"min_scans\": 3}, \"lines\": {...}}; field names of "
+                  "localizer/radar/features.h); default: the built-in defaults");
+  flags.AddString("candidates", &args.candidates,
+                  "CSV of the static points and the examined OPTICS clusters with their outcome, for "
+                  "inspection (every --candidates-every-th window)");
+  flags.AddInt("candidates-every", &args.candidates_every, "window step of --candidates");
   if (const auto exit_code = ParseCommandFlags(flags, "localizer features", argc, argv)) return *exit_code;
   auto fail = [](const Status& s) {
     std::cerr << "localizer features: " << s.message() << "\n";
@@ -141,7 +234,11 @@ int RunFeaturesCommand(int argc, const char* const* argv) {
   agg.window_s = args.window_s;
   agg.stride_s = args.stride_s;
   if (Status s = agg.Validate(); !s.ok()) return fail(s);
-  const radar::FeatureOptions feature_options;
+  radar::FeatureOptions feature_options;
+  if (!args.config.empty()) {
+    if (Status s = ApplyFeatureConfig(args.config, &feature_options); !s.ok()) return fail(s);
+  }
+  if (args.candidates_every < 1) return fail(InvalidArgumentError("--candidates-every must be >= 1"));
 
   auto log = io::DriveLog::Open(args.drive);
   if (!log.ok()) return fail(log.status());
@@ -154,6 +251,13 @@ int RunFeaturesCommand(int argc, const char* const* argv) {
   std::error_code ec;
   std::filesystem::create_directories(args.out, ec);
   if (ec) return fail(UnavailableError(args.out + ": cannot create: " + ec.message()));
+  FILE* candidates_file = nullptr;
+  if (!args.candidates.empty()) {
+    candidates_file = std::fopen(args.candidates.c_str(), "w");
+    if (candidates_file == nullptr) return fail(UnavailableError(args.candidates + ": cannot write"));
+    std::fprintf(candidates_file, "t,record,index,x,y,sensor,scan_t,rcs,sigma,member,outcome\n");
+    feature_options.keep_candidates = true;
+  }
 
   std::cerr << "features: reading " << log->PathOf(io::Stream::kRadar) << "\n";
   auto scans = log->ReadAllRadar();
@@ -203,6 +307,23 @@ int RunFeaturesCommand(int argc, const char* const* argv) {
     const std::clock_t start = std::clock();
     const radar::FeatureExtraction x = radar::ExtractFeatures(window, feature_options);
     const double ms = 1000.0 * static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
+    if (candidates_file != nullptr && static_cast<int64_t>(w) % args.candidates_every == 0) {
+      // `point` rows: the window's points (index into window.points, vehicle frame at t_end);
+      // `cluster` rows: one per examined cluster member (index = the cluster's number).
+      for (size_t i = 0; i < window.points.size(); ++i) {
+        const radar::AggregatedPoint& p = window.points[i];
+        if (!p.is_static) continue;
+        std::fprintf(candidates_file, "%.3f,point,%zu,%.3f,%.3f,%d,%.4f,%.2f,%.3f,,\n", t_end.seconds, i,
+                     p.p_in_vehicle.x(), p.p_in_vehicle.y(), p.sensor.value(), p.t.seconds, p.rcs_dbsm,
+                     p.position_sigma_m);
+      }
+      for (size_t c = 0; c < x.candidates.size(); ++c) {
+        for (int i : x.candidates[c].members) {
+          std::fprintf(candidates_file, "%.3f,cluster,%zu,,,,,,,%d,%s\n", t_end.seconds, c, i,
+                       radar::OutcomeName(x.candidates[c].outcome));
+        }
+      }
+    }
     extract_ms_sum += ms;
     extract_ms_max = std::max(extract_ms_max, ms);
     ++windows_used;
@@ -284,6 +405,9 @@ int RunFeaturesCommand(int argc, const char* const* argv) {
     }
   }
   if (Status s = writer->Close(); !s.ok()) return fail(s);
+  if (candidates_file != nullptr && std::fclose(candidates_file) != 0) {
+    return fail(UnavailableError(args.candidates + ": write failed"));
+  }
 
   json::Value doc = json::Value::MakeObject();
   doc["type"] = "FeatureCollection";

@@ -67,19 +67,21 @@ std::vector<int> TrimmedMembers(const OpticsResult& optics, const XiCluster& c,
 }
 
 // Pole-like: small extent against the expected scatter, not elongated (eigenvalues of the
-// covariance).
-bool IsPoleLike(const ClusterStats& s, int num_points, const PointFeatureOptions& options) {
-  if (num_points < options.min_points) return false;
+// covariance). Returns kAccepted or the failed test.
+ClusterCandidate::Outcome PoleShape(const ClusterStats& s, const PointFeatureOptions& options) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(s.covariance);
   const double major_std = std::sqrt(std::max(eig.eigenvalues()(1), 0.0));
   const double minor_std = std::sqrt(std::max(eig.eigenvalues()(0), 0.0));
   const double allowed = options.max_extent_k_sigma *
                          std::sqrt(s.expected_sigma_m * s.expected_sigma_m +
                                    0.25 * options.max_object_radius_m * options.max_object_radius_m);
-  if (major_std > allowed) return false;
+  if (major_std > allowed) return ClusterCandidate::Outcome::kTooLarge;
   // Elongation against the larger of the minor axis and the expected scatter: a few points
   // of a compact target may line up by chance.
-  return major_std <= options.max_elongation * std::max(minor_std, 0.5 * s.expected_sigma_m);
+  if (major_std > options.max_elongation * std::max(minor_std, 0.5 * s.expected_sigma_m)) {
+    return ClusterCandidate::Outcome::kElongated;
+  }
+  return ClusterCandidate::Outcome::kAccepted;
 }
 
 // Uniform grid over all positions for the isolation test.
@@ -116,8 +118,16 @@ class PointGrid {
   std::unordered_map<int64_t, std::vector<int>> cells_;
 };
 
-// Whether the members' mean RCS (where known) reaches `bound_dbsm`.
-bool StrongEnough(const std::vector<int>& members, const std::vector<double>& rcs_dbsm, double bound_dbsm) {
+int DistinctScans(const std::vector<int>& members, const std::vector<int>& scan_id) {
+  std::vector<int> scans;
+  scans.reserve(members.size());
+  for (int i : members) scans.push_back(scan_id[i]);
+  std::sort(scans.begin(), scans.end());
+  return static_cast<int>(std::unique(scans.begin(), scans.end()) - scans.begin());
+}
+
+// The members' mean RCS over the points that carry one; NaN when none does.
+double MeanRcs(const std::vector<int>& members, const std::vector<double>& rcs_dbsm) {
   double sum = 0.0;
   int n = 0;
   for (int i : members) {
@@ -125,20 +135,18 @@ bool StrongEnough(const std::vector<int>& members, const std::vector<double>& rc
     sum += rcs_dbsm[i];
     ++n;
   }
-  return n == 0 || sum / n >= bound_dbsm;
+  return n == 0 ? std::numeric_limits<double>::quiet_NaN() : sum / n;
 }
 
-// The q-quantile of the known RCS values; -inf when there are none or q <= 0.
-double RcsQuantile(const std::vector<double>* rcs_dbsm, double q) {
-  if (rcs_dbsm == nullptr || q <= 0.0) return -std::numeric_limits<double>::infinity();
+// The median of the known RCS values; NaN when there are none.
+double MedianRcs(const std::vector<double>& rcs_dbsm) {
   std::vector<double> known;
-  for (double v : *rcs_dbsm) {
+  known.reserve(rcs_dbsm.size());
+  for (double v : rcs_dbsm) {
     if (!std::isnan(v)) known.push_back(v);
   }
-  if (known.empty()) return -std::numeric_limits<double>::infinity();
-  const size_t k = std::min(known.size() - 1, static_cast<size_t>(q * known.size()));
-  std::nth_element(known.begin(), known.begin() + k, known.end());
-  return known[k];
+  if (known.empty()) return std::numeric_limits<double>::quiet_NaN();
+  return Median(std::move(known));
 }
 
 RadarFeature MakePointFeature(const ClusterStats& s, std::vector<int> members,
@@ -179,6 +187,21 @@ RadarFeature MakeLineFeature(const LineSegmentFit& fit) {
 
 }  // namespace
 
+const char* OutcomeName(ClusterCandidate::Outcome outcome) {
+  switch (outcome) {
+    case ClusterCandidate::Outcome::kAccepted: return "accepted";
+    case ClusterCandidate::Outcome::kTooFewPoints: return "too_few_points";
+    case ClusterCandidate::Outcome::kTooLarge: return "too_large";
+    case ClusterCandidate::Outcome::kElongated: return "elongated";
+    case ClusterCandidate::Outcome::kWeak: return "weak";
+    case ClusterCandidate::Outcome::kStrong: return "strong";
+    case ClusterCandidate::Outcome::kTooFar: return "too_far";
+    case ClusterCandidate::Outcome::kNotIsolated: return "not_isolated";
+    case ClusterCandidate::Outcome::kFewScans: return "few_scans";
+  }
+  return "unknown";
+}
+
 const std::vector<LandmarkClass>& CompatibleClasses(ObservationKind kind) {
   static const std::vector<LandmarkClass> kPoint = {LandmarkClass::kPole, LandmarkClass::kTree,
                                                     LandmarkClass::kCorner};
@@ -195,9 +218,11 @@ Status PointFeatureOptions::Validate() const {
     return InvalidArgumentError("reachability_trim_factor must be >= 1");
   }
   if (min_points < 2) return InvalidArgumentError("point feature min_points must be >= 2");
-  if (!(min_rcs_quantile >= 0.0 && min_rcs_quantile < 1.0)) {
-    return InvalidArgumentError("point feature min_rcs_quantile must be in [0, 1)");
+  if (min_scans < 1) return InvalidArgumentError("point feature min_scans must be >= 1");
+  if (std::isnan(min_rcs_db) || std::isnan(max_rcs_db) || !(min_rcs_db < max_rcs_db)) {
+    return InvalidArgumentError("point feature min_rcs_db must be below max_rcs_db");
   }
+  if (!(max_range_m > 0.0)) return InvalidArgumentError("point feature max_range_m must be > 0");
   if (isolation_radius_m < 0.0 || max_isolation_share < 0.0) {
     return InvalidArgumentError("point feature isolation_radius_m and max_isolation_share must be >= 0");
   }
@@ -212,15 +237,23 @@ Status FeatureOptions::Validate() const {
   RL_RETURN_IF_ERROR(lines.Validate());
   if (!(line_inlier_k_sigma > 0.0)) return InvalidArgumentError("line_inlier_k_sigma must be > 0");
   if (!(min_line_threshold_m > 0.0)) return InvalidArgumentError("min_line_threshold_m must be > 0");
+  if (!(max_line_range_m > 0.0)) return InvalidArgumentError("max_line_range_m must be > 0");
+  if (std::isnan(min_line_rcs_db) || std::isnan(max_line_rcs_db) || !(min_line_rcs_db < max_line_rcs_db)) {
+    return InvalidArgumentError("min_line_rcs_db must be below max_line_rcs_db");
+  }
   return Status::Ok();
 }
 
 FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
                                   const std::vector<double>& position_sigma_m,
-                                  const FeatureOptions& options, const std::vector<double>* rcs_dbsm) {
+                                  const FeatureOptions& options, const PointAttributes* attributes) {
   RL_CHECK(options.Validate().ok());
   RL_CHECK(positions.size() == position_sigma_m.size());
-  RL_CHECK(rcs_dbsm == nullptr || rcs_dbsm->size() == positions.size());
+  const PointAttributes none;
+  const PointAttributes& attr = attributes != nullptr ? *attributes : none;
+  RL_CHECK(attr.rcs_dbsm.empty() || attr.rcs_dbsm.size() == positions.size());
+  RL_CHECK(attr.scan_id.empty() || attr.scan_id.size() == positions.size());
+  RL_CHECK(attr.sensor_id.empty() || attr.sensor_id.size() == positions.size());
   FeatureExtraction out;
   out.num_input_points = static_cast<int>(positions.size());
   if (positions.empty()) return out;
@@ -240,23 +273,48 @@ FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
   std::vector<char> used(positions.size(), 0);
   std::vector<char> in_cluster(positions.size(), 0);
   const PointGrid grid(positions, 1.0);
-  const double rcs_bound_dbsm = RcsQuantile(rcs_dbsm, options.points.min_rcs_quantile);
+  const std::vector<double>* rcs = attr.rcs_dbsm.empty() ? nullptr : &attr.rcs_dbsm;
+  const double rcs_median_dbsm = rcs != nullptr ? MedianRcs(*rcs) : std::numeric_limits<double>::quiet_NaN();
+  using Outcome = ClusterCandidate::Outcome;
   for (const XiCluster& c : by_size) {
     bool free = true;
     for (int k = c.start; k <= c.end && free; ++k) free = !used[optics.ordering[k]];
     if (!free) continue;
     std::vector<int> members = TrimmedMembers(optics, c, positions, position_sigma_m, options.points);
-    if (static_cast<int>(members.size()) < options.points.min_points) continue;
-    const ClusterStats stats = Stats(positions, position_sigma_m, members);
-    if (!IsPoleLike(stats, static_cast<int>(members.size()), options.points)) continue;
-    if (rcs_dbsm != nullptr && !StrongEnough(members, *rcs_dbsm, rcs_bound_dbsm)) continue;
-    // Isolation: few other points in a ring around the cluster.
-    for (int i : members) in_cluster[i] = 1;
-    const double cluster_radius = 3.0 * stats.expected_sigma_m + options.points.max_object_radius_m;
-    const int around = grid.CountInRing(stats.mean, cluster_radius,
-                                        cluster_radius + options.points.isolation_radius_m, in_cluster);
-    for (int i : members) in_cluster[i] = 0;
-    if (around > std::max(2.0, options.points.max_isolation_share * members.size())) continue;
+    Outcome outcome = Outcome::kAccepted;
+    ClusterStats stats;
+    if (static_cast<int>(members.size()) < options.points.min_points) {
+      outcome = Outcome::kTooFewPoints;
+    } else {
+      stats = Stats(positions, position_sigma_m, members);
+      outcome = PoleShape(stats, options.points);
+    }
+    if (outcome == Outcome::kAccepted && !attr.scan_id.empty() &&
+        DistinctScans(members, attr.scan_id) < options.points.min_scans) {
+      outcome = Outcome::kFewScans;
+    }
+    if (outcome == Outcome::kAccepted && stats.mean.norm() > options.points.max_range_m) {
+      outcome = Outcome::kTooFar;
+    }
+    if (outcome == Outcome::kAccepted && !std::isnan(rcs_median_dbsm)) {
+      // Relative RCS (no test where the cluster's points carry none).
+      const double relative_db = MeanRcs(members, *rcs) - rcs_median_dbsm;
+      if (relative_db < options.points.min_rcs_db) outcome = Outcome::kWeak;
+      if (relative_db > options.points.max_rcs_db) outcome = Outcome::kStrong;
+    }
+    if (outcome == Outcome::kAccepted) {
+      // Isolation: few other points in a ring around the cluster.
+      for (int i : members) in_cluster[i] = 1;
+      const double cluster_radius = 3.0 * stats.expected_sigma_m + options.points.max_object_radius_m;
+      const int around = grid.CountInRing(stats.mean, cluster_radius,
+                                          cluster_radius + options.points.isolation_radius_m, in_cluster);
+      for (int i : members) in_cluster[i] = 0;
+      if (around > std::max(2.0, options.points.max_isolation_share * members.size())) {
+        outcome = Outcome::kNotIsolated;
+      }
+    }
+    if (options.keep_candidates && !members.empty()) out.candidates.push_back({outcome, members});
+    if (outcome != Outcome::kAccepted) continue;
     // The whole cluster interval is claimed (its nested children are the same object); only the
     // trimmed members make the feature and leave the point set.
     for (int i : members) used[i] = 1;
@@ -283,6 +341,11 @@ FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
   if (static_cast<int>(rest.size()) >= line_options.min_points) {
     const LineMsacResult lines = ExtractLines(positions, rest, line_options);
     for (const LineSegmentFit& fit : lines.lines) {
+      if (fit.segment.DistanceTo(Eigen::Vector2d::Zero()) > options.max_line_range_m) continue;
+      if (!std::isnan(rcs_median_dbsm)) {
+        const double relative_db = MeanRcs(fit.point_indices, *rcs) - rcs_median_dbsm;
+        if (relative_db < options.min_line_rcs_db || relative_db > options.max_line_rcs_db) continue;
+      }
       out.num_points_in_line_features += static_cast<int>(fit.point_indices.size());
       out.features.push_back(MakeLineFeature(fit));
       ++out.num_line_features;
@@ -294,16 +357,30 @@ FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
 FeatureExtraction ExtractFeatures(const AggregatedWindow& window, const FeatureOptions& options) {
   std::vector<int> index_in_points;
   const std::vector<Eigen::Vector2d> positions = window.StaticPositions(&index_in_points);
-  std::vector<double> sigma, rcs;
+  std::vector<double> sigma;
+  PointAttributes attr;
   sigma.reserve(positions.size());
-  rcs.reserve(positions.size());
+  attr.rcs_dbsm.reserve(positions.size());
+  attr.scan_id.reserve(positions.size());
+  attr.sensor_id.reserve(positions.size());
+  // A scan is one (sensor, scan time) pair.
+  std::vector<std::pair<int32_t, double>> scans;
   for (int i : index_in_points) {
-    sigma.push_back(window.points[i].position_sigma_m);
-    rcs.push_back(window.points[i].rcs_dbsm);
+    const AggregatedPoint& p = window.points[i];
+    sigma.push_back(p.position_sigma_m);
+    attr.rcs_dbsm.push_back(p.rcs_dbsm);
+    attr.sensor_id.push_back(p.sensor.value());
+    const std::pair<int32_t, double> key(p.sensor.value(), p.t.seconds);
+    auto it = std::find(scans.begin(), scans.end(), key);
+    if (it == scans.end()) it = scans.insert(scans.end(), key);
+    attr.scan_id.push_back(static_cast<int>(it - scans.begin()));
   }
-  FeatureExtraction out = ExtractFeatures(positions, sigma, options, &rcs);
+  FeatureExtraction out = ExtractFeatures(positions, sigma, options, &attr);
   for (RadarFeature& f : out.features) {
     for (int& i : f.point_indices) i = index_in_points[i];
+  }
+  for (ClusterCandidate& c : out.candidates) {
+    for (int& i : c.members) i = index_in_points[i];
   }
   return out;
 }

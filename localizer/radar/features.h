@@ -46,14 +46,29 @@ struct PointFeatureOptions {
   // radius) may number at most max_isolation_share of the cluster's points (at least 2).
   double isolation_radius_m = 1.0;
   double max_isolation_share = 0.25;
-  // Weak scatterers (kerb stones, bushes, litter bins) make compact, isolated clusters too, but
-  // with a small radar cross section. Where the detections carry RCS, a point feature's mean RCS
-  // must reach this quantile of the window's RCS values. Relative, because RCS calibration
-  // differs between radars (RadarScenes medians -13 and -9 dBsm; the simulator's +4 dBsm).
-  // 0 disables the test.
-  double min_rcs_quantile = 0.25;
+  // Radar cross section of the cluster (mean dBsm of its points, where the detections carry
+  // RCS) against the median RCS of the window's static points: at least min_rcs_db above it
+  // (weak scatterers: kerb stones, bushes, litter bins, clutter; in the simulator -10 dBsm
+  // against trees at -5, poles at 0 and a window median of +4..+8) and at most max_rcs_db above
+  // it (parked cars: +10 dBsm, the strongest static reflectors of a street, against poles at 0
+  // and building corners at +6). Relative to the window, because RCS calibration differs
+  // between radars (RadarScenes medians -13 and -9 dBsm). The bounds come from the simulated
+  // city drives (localizer/radar/README.md); -inf / +inf disable them.
+  double min_rcs_db = -13.0;
+  double max_rcs_db = 2.0;
+  // Point features farther than this from the vehicle origin (m) are not made: at 40 m the
+  // azimuth noise alone spreads a pole's detections over 0.3-0.7 m, so the cluster mean is no
+  // longer a useful measurement and far clusters are mostly mixtures (a tree with the hedge
+  // behind it, two kerb scatterers).
+  double max_range_m = 40.0;
   // Fewest points of a point feature after trimming.
-  int min_points = 4;
+  // 8: the simulated roadside scatterers (kerb stones, bicycle stands) give one detection per
+  // scan and make 5-7 point clusters in a window; a pole or tree seen by one radar gives 15-30.
+  int min_points = 8;
+  // Where the scans of the points are known: fewest distinct scans (any radar) whose detections
+  // make the cluster. A landmark is seen again scan after scan; a chance agglomeration of
+  // clutter, ghosts and weak scatterers comes from few scans. 1 disables the test.
+  int min_scans = 3;
   // Floor of the point-feature position sigma (m).
   double min_sigma_m = 0.03;
 
@@ -68,10 +83,29 @@ struct FeatureOptions {
   // When true, the line inlier threshold is line_inlier_k_sigma times the median expected
   // position sigma of the window's points (derived from the sensors); else lines.inlier_threshold_m.
   bool derive_line_threshold = true;
+  // Line features whose nearest point lies farther than this from the vehicle origin (m) are
+  // dropped (far walls are seen at grazing angles by few detections with large azimuth error).
+  double max_line_range_m = 40.0;
+  // Relative RCS of a line (mean over its points against the window's median, dB; tests only
+  // where the points carry RCS): the flanks of a row of parked cars (+10 dBsm in the simulator
+  // against walls at +5) and rows of weak kerb scatterers make straight, thin point sets too.
+  double min_line_rcs_db = -8.0;
+  double max_line_rcs_db = 2.5;
   double line_inlier_k_sigma = 2.0;
   double min_line_threshold_m = 0.2;
 
+  // Keep every examined xi cluster with its outcome in FeatureExtraction::candidates (for
+  // inspection and tuning; costs a copy of the members).
+  bool keep_candidates = false;
+
   Status Validate() const;
+};
+
+// Per-point side information of the input points (each vector empty, or one entry per point).
+struct PointAttributes {
+  std::vector<double> rcs_dbsm;  // NaN where unknown.
+  std::vector<int> scan_id;      // Which scan (sensor and scan time) a point came from: 0, 1, ...
+  std::vector<int> sensor_id;    // Which radar.
 };
 
 // One radar landmark feature in the vehicle frame at the window end.
@@ -99,6 +133,14 @@ struct RadarFeature {
 
 const std::vector<LandmarkClass>& CompatibleClasses(ObservationKind kind);
 
+// An examined xi cluster of Step 2 and why it was or was not made a point feature.
+struct ClusterCandidate {
+  enum class Outcome { kAccepted, kTooFewPoints, kTooLarge, kElongated, kWeak, kStrong, kTooFar, kNotIsolated, kFewScans };
+  Outcome outcome = Outcome::kAccepted;
+  std::vector<int> members;  // Trimmed members: indices into the input positions.
+};
+const char* OutcomeName(ClusterCandidate::Outcome outcome);
+
 struct FeatureExtraction {
   std::vector<RadarFeature> features;
   int num_input_points = 0;
@@ -108,14 +150,15 @@ struct FeatureExtraction {
   int num_points_in_point_features = 0;
   int num_points_in_line_features = 0;
   double line_threshold_m = 0.0;  // The MSAC threshold used.
+  std::vector<ClusterCandidate> candidates;  // Only with FeatureOptions::keep_candidates.
 };
 
 // Steps 2 and 3 on positions with their expected 1-sigma scatter (same size) and, optionally,
-// their RCS (same size, NaN where unknown; nullptr: none).
+// their RCS, scan and sensor (nullptr: none known).
 FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
                                   const std::vector<double>& position_sigma_m,
                                   const FeatureOptions& options,
-                                  const std::vector<double>* rcs_dbsm = nullptr);
+                                  const PointAttributes* attributes = nullptr);
 // On the static points of a window; point_indices then index window.points.
 FeatureExtraction ExtractFeatures(const AggregatedWindow& window, const FeatureOptions& options);
 

@@ -41,8 +41,10 @@ struct LineMsacOptions {
   // Inliers split into segments where consecutive projections are farther apart (m).
   double max_gap_m = 2.0;
   // A segment needs this many points and this length (m) to be a line feature.
-  int min_points = 8;
-  double min_length_m = 2.0;
+  // (15 points and 4 m: shorter runs are mostly pieces of parked cars and scatterer rows; measured
+  // on the simulated city drives, localizer/radar/README.md.)
+  int min_points = 15;
+  double min_length_m = 4.0;
   // A segment's points must be spread like a line: the perpendicular RMS residual over the
   // along-line standard deviation at most this ratio.
   double max_thickness_ratio = 0.25;

@@ -4,10 +4,9 @@
 #include <cmath>
 #include <functional>
 #include <iterator>
-#include <queue>
 #include <string>
 
-#include <CGAL/Fuzzy_sphere.h>
+#include <CGAL/Fuzzy_iso_box.h>
 #include <CGAL/Kd_tree.h>
 #include <CGAL/Search_traits_2.h>
 #include <CGAL/Search_traits_adapter.h>
@@ -25,7 +24,7 @@ using BaseTraits = CGAL::Search_traits_2<Kernel>;
 using PointMap = CGAL::Pointer_property_map<CgalPoint>::type;
 using Traits = CGAL::Search_traits_adapter<int, PointMap, BaseTraits>;
 using Tree = CGAL::Kd_tree<Traits>;
-using Sphere = CGAL::Fuzzy_sphere<Traits>;
+using Box = CGAL::Fuzzy_iso_box<Traits>;
 
 // numpy.around(x, 15): scikit-learn rounds core and reachability distances so; doing the same
 // makes ties (and hence the ordering) agree.
@@ -34,33 +33,32 @@ double Around15(double x) {
   return std::nearbyint(x * 1e15) / 1e15;
 }
 
-// Epsilon-neighbourhoods of all points in compressed rows: neighbours of i are
-// index[offset[i] .. offset[i+1]) with their distances (the point itself included).
+// Epsilon-neighbourhoods of all points: the neighbours of i are index[begin[i] .. end[i]) with
+// their squared distances (the point itself included). Rows are stored in the order in which
+// the queries ran, not by point index.
 struct Neighbourhoods {
-  std::vector<int> offset;
+  std::vector<int> begin, end;
   std::vector<int> index;
-  std::vector<double> distance_m;
+  std::vector<double> distance2_m2;
 };
 
-// An output iterator for Kd_tree::search that appends (index, distance) to the rows.
-struct NeighbourSink {
-  const std::vector<Eigen::Vector2d>* points;
-  const Eigen::Vector2d* center;
-  double radius2;
-  Neighbourhoods* nb;
-  NeighbourSink& operator*() { return *this; }
-  NeighbourSink& operator++() { return *this; }
-  NeighbourSink operator++(int) { return *this; }
-  NeighbourSink& operator=(int j) {
-    const double d2 = ((*points)[j] - *center).squaredNorm();
-    if (d2 <= radius2) {  // Guard against rounding in the tree's test.
-      nb->index.push_back(j);
-      nb->distance_m.push_back(std::sqrt(d2));
-    }
+// An output iterator for Kd_tree::search that collects the reported point indices.
+struct IndexSink {
+  std::vector<int>* out;
+  IndexSink& operator*() { return *this; }
+  IndexSink& operator++() { return *this; }
+  IndexSink operator++(int) { return *this; }
+  IndexSink& operator=(int j) {
+    out->push_back(j);
     return *this;
   }
 };
 
+// One CGAL range query per occupied grid cell instead of one per point: the points of a cell of
+// side radius_m / 2 have all their neighbours inside the cell's bounding box grown by radius_m,
+// so one Fuzzy_iso_box query gives a candidate list that each point of the cell filters by its
+// exact distance. About 2x the distance tests of per-point circle queries, but 5-10x fewer tree
+// traversals, and the filter runs over contiguous coordinates.
 Neighbourhoods RangeQueries(const std::vector<Eigen::Vector2d>& points, double radius_m) {
   const int n = static_cast<int>(points.size());
   std::vector<CgalPoint> cgal_points;
@@ -72,22 +70,132 @@ Neighbourhoods RangeQueries(const std::vector<Eigen::Vector2d>& points, double r
   Tree tree(ids.begin(), ids.end(), Tree::Splitter(), Traits(point_map));
   tree.build();
 
-  Neighbourhoods nb;
-  nb.offset.reserve(n + 1);
-  nb.offset.push_back(0);
-  nb.index.reserve(16 * static_cast<size_t>(n));
-  nb.distance_m.reserve(16 * static_cast<size_t>(n));
-  const double radius2 = radius_m * radius_m;
+  // Points grouped by cell.
+  const double cell_m = 0.5 * radius_m;
+  std::vector<std::pair<std::pair<int64_t, int64_t>, int>> by_cell(n);
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector2d& center = points[i];
-    // Fuzziness 0: exactly the points within radius_m (boundary ties aside). The output
-    // iterator files each reported point with its distance directly.
-    tree.search(NeighbourSink{&points, &center, radius2, &nb},
-                Sphere(cgal_points[i], radius_m, 0.0, Traits(point_map)));
-    nb.offset.push_back(static_cast<int>(nb.index.size()));
+    by_cell[i] = {{static_cast<int64_t>(std::floor(points[i].x() / cell_m)),
+                   static_cast<int64_t>(std::floor(points[i].y() / cell_m))},
+                  i};
+  }
+  std::sort(by_cell.begin(), by_cell.end());
+
+  Neighbourhoods nb;
+  nb.begin.assign(n, 0);
+  nb.end.assign(n, 0);
+  nb.index.reserve(32 * static_cast<size_t>(n));
+  nb.distance2_m2.reserve(32 * static_cast<size_t>(n));
+  const double radius2 = radius_m * radius_m;
+  // The box is grown a little beyond radius_m so that rounding in the tree's box test cannot
+  // lose a point at exactly radius_m; the exact test below decides.
+  const double grow_m = radius_m * (1.0 + 1e-9);
+  std::vector<int> candidates;
+  std::vector<double> cx, cy;
+  for (size_t g = 0; g < by_cell.size();) {
+    size_t g_end = g;
+    double x0 = kInfiniteDistance, y0 = kInfiniteDistance, x1 = -kInfiniteDistance, y1 = -kInfiniteDistance;
+    while (g_end < by_cell.size() && by_cell[g_end].first == by_cell[g].first) {
+      const Eigen::Vector2d& p = points[by_cell[g_end].second];
+      x0 = std::min(x0, p.x());
+      y0 = std::min(y0, p.y());
+      x1 = std::max(x1, p.x());
+      y1 = std::max(y1, p.y());
+      ++g_end;
+    }
+    candidates.clear();
+    tree.search(IndexSink{&candidates},
+                Box(CgalPoint(x0 - grow_m, y0 - grow_m), CgalPoint(x1 + grow_m, y1 + grow_m), 0.0,
+                    Traits(point_map)));
+    cx.resize(candidates.size());
+    cy.resize(candidates.size());
+    for (size_t k = 0; k < candidates.size(); ++k) {
+      cx[k] = points[candidates[k]].x();
+      cy[k] = points[candidates[k]].y();
+    }
+    for (size_t m = g; m < g_end; ++m) {
+      const int i = by_cell[m].second;
+      const double px = points[i].x(), py = points[i].y();
+      nb.begin[i] = static_cast<int>(nb.index.size());
+      for (size_t k = 0; k < candidates.size(); ++k) {
+        // The same expression as (points[j] - points[i]).squaredNorm(), so that distances are
+        // bit-identical to a direct computation.
+        const double dx = cx[k] - px, dy = cy[k] - py;
+        const double d2 = dx * dx + dy * dy;
+        if (d2 <= radius2) {
+          nb.index.push_back(candidates[k]);
+          nb.distance2_m2.push_back(d2);
+        }
+      }
+      nb.end[i] = static_cast<int>(nb.index.size());
+    }
+    g = g_end;
   }
   return nb;
 }
+
+// The OPTICS seed list: a binary min-heap of point indices ordered by (key[i], i), with each
+// point's heap position so that a lowered key moves its entry up instead of adding a new one (the
+// heap never holds more than n entries).
+class SeedHeap {
+ public:
+  explicit SeedHeap(int n) : position_(n, -1) { heap_.reserve(n); }
+  bool empty() const { return heap_.empty(); }
+  // Inserts i, or restores the heap order after key[i] was lowered.
+  void InsertOrDecrease(int i, const std::vector<double>& key) {
+    if (position_[i] < 0) {
+      position_[i] = static_cast<int>(heap_.size());
+      heap_.push_back(i);
+    }
+    SiftUp(position_[i], key);
+  }
+  int PopMin(const std::vector<double>& key) {
+    const int top = heap_.front();
+    position_[top] = -1;
+    const int last = heap_.back();
+    heap_.pop_back();
+    if (!heap_.empty()) {
+      heap_[0] = last;
+      position_[last] = 0;
+      SiftDown(0, key);
+    }
+    return top;
+  }
+
+ private:
+  static bool Less(int a, int b, const std::vector<double>& key) {
+    return key[a] < key[b] || (key[a] == key[b] && a < b);
+  }
+  void Place(int slot, int i) {
+    heap_[slot] = i;
+    position_[i] = slot;
+  }
+  void SiftUp(int slot, const std::vector<double>& key) {
+    const int i = heap_[slot];
+    while (slot > 0) {
+      const int parent = (slot - 1) / 2;
+      if (!Less(i, heap_[parent], key)) break;
+      Place(slot, heap_[parent]);
+      slot = parent;
+    }
+    Place(slot, i);
+  }
+  void SiftDown(int slot, const std::vector<double>& key) {
+    const int i = heap_[slot];
+    const int size = static_cast<int>(heap_.size());
+    while (true) {
+      int child = 2 * slot + 1;
+      if (child >= size) break;
+      if (child + 1 < size && Less(heap_[child + 1], heap_[child], key)) ++child;
+      if (!Less(heap_[child], i, key)) break;
+      Place(slot, heap_[child]);
+      slot = child;
+    }
+    Place(slot, i);
+  }
+
+  std::vector<int> heap_;
+  std::vector<int> position_;
+};
 
 }  // namespace
 
@@ -123,34 +231,26 @@ OpticsResult ComputeOptics(const std::vector<Eigen::Vector2d>& points, const Opt
 
   // Core distances: the min_samples-th smallest distance of the eps-neighbourhood (the point
   // itself counts), infinite when the neighbourhood is smaller than min_samples.
+  // (sqrt is monotonic, so the k-th smallest squared distance gives the k-th smallest distance.)
   std::vector<double> scratch;
   for (int i = 0; i < n; ++i) {
-    const int begin = nb.offset[i], end = nb.offset[i + 1];
+    const int begin = nb.begin[i], end = nb.end[i];
     if (end - begin < options.min_samples) continue;
-    scratch.assign(nb.distance_m.begin() + begin, nb.distance_m.begin() + end);
+    scratch.assign(nb.distance2_m2.begin() + begin, nb.distance2_m2.begin() + end);
     std::nth_element(scratch.begin(), scratch.begin() + (options.min_samples - 1), scratch.end());
-    result.core_distance_m[i] = Around15(scratch[options.min_samples - 1]);
+    result.core_distance_m[i] = Around15(std::sqrt(scratch[options.min_samples - 1]));
   }
 
   // Main loop (Ankerst et al., Fig. 5 ExpandClusterOrder / Fig. 7 OrderSeeds::update). The seed
-  // list is a heap of (reachability, index) with lazy deletion; its minimum is the unprocessed
-  // point of smallest reachability, smallest index first. When it is empty, the next start point
-  // is the smallest unprocessed index.
-  using Seed = std::pair<double, int>;
-  std::priority_queue<Seed, std::vector<Seed>, std::greater<Seed>> seeds;
+  // list is an indexed heap ordered by (reachability, index): its minimum is the unprocessed point
+  // of smallest reachability, smallest index first. When it is empty, the next start point is the
+  // smallest unprocessed index.
+  SeedHeap seeds(n);
   std::vector<char> processed(n, 0);
   int next_start = 0;
   std::vector<double>& reach = result.reachability_m;
   for (int step = 0; step < n; ++step) {
-    int p = -1;
-    while (!seeds.empty()) {
-      const Seed s = seeds.top();
-      seeds.pop();
-      if (!processed[s.second] && s.first == reach[s.second]) {
-        p = s.second;
-        break;
-      }
-    }
+    int p = seeds.empty() ? -1 : seeds.PopMin(reach);
     if (p < 0) {
       while (processed[next_start]) ++next_start;
       p = next_start;
@@ -159,14 +259,16 @@ OpticsResult ComputeOptics(const std::vector<Eigen::Vector2d>& points, const Opt
     result.ordering.push_back(p);
     const double core = result.core_distance_m[p];
     if (core == kInfiniteDistance) continue;
-    for (int k = nb.offset[p]; k < nb.offset[p + 1]; ++k) {
+    for (int k = nb.begin[p]; k < nb.end[p]; ++k) {
       const int q = nb.index[k];
       if (processed[q]) continue;
-      const double r = Around15(std::max(nb.distance_m[k], core));  // reachability-distance
+      // reachability-distance max(d, core); core is rounded already (Around15 is idempotent).
+      const double d = std::sqrt(nb.distance2_m2[k]);
+      const double r = d > core ? Around15(d) : core;
       if (r < reach[q]) {
         reach[q] = r;
         result.predecessor[q] = p;
-        seeds.emplace(r, q);
+        seeds.InsertOrDecrease(q, reach);
       }
     }
   }

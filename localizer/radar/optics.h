@@ -47,9 +47,9 @@ struct OpticsResult {
 };
 
 // OPTICS on 2D points (any metric frame). The epsilon-neighbourhood queries run on a CGAL
-// Kd_tree (one Fuzzy_sphere range query per point; the core distance comes from the same
-// query: the min_samples-th smallest distance, which is the kNN distance whenever it is
-// within max_eps).
+// Kd_tree: one Fuzzy_iso_box query per occupied cell of a max_eps/2 grid, filtered by exact
+// distance per point; the core distance is the min_samples-th smallest distance of the same
+// neighbourhood (the kNN distance whenever it is within max_eps).
 OpticsResult ComputeOptics(const std::vector<Eigen::Vector2d>& points, const OpticsOptions& options);
 
 struct XiOptions {
