@@ -23,7 +23,7 @@ Status GraphLocalizerOptions::Validate() const {
                    gnss_min_sigma_m, map_search_radius_m, map_consistency_chi2, initial_pose_sigma_m,
                    initial_pose_sigma_yaw_rad, init_gnss_window_s, init_landmark_window_s,
                    divergence_distance_m, identified_outlier_distance_m, new_landmark_min_chi2,
-                   map_support_window_s, map_support_chi2, local_search_radius_m, local_grid_cell_m, init_map_window_s, init_map_min_radius_m,
+                   map_support_window_s, map_support_chi2, map_support_ratio, local_search_radius_m, local_grid_cell_m, init_map_window_s, init_map_min_radius_m,
                    init_map_max_sigma_m, map_alignment.yaw_step_rad, map_alignment.bin_m,
                    map_alignment.max_range_m, map_alignment.inlier_distance_m, map_alignment.ambiguity_ratio}) {
     if (!(v > 0.0) || !std::isfinite(v)) {
@@ -164,7 +164,9 @@ std::optional<GraphLocalizer::Output> GraphLocalizer::Update(Timestamp t) {
     ++summary_.solves;
     summary_.solver_iterations += r2.iterations;
   }
+  const int rejected_before = summary_.map_rejected_inconsistent;
   CheckMapConsistency();
+  const int rejected_now = summary_.map_rejected_inconsistent - rejected_before;
   RefreshLandmarkStates();
   OnLandmarksLeft(graph_.MarginalizeOldPoses());
   summary_.marginalised_poses = graph_.num_marginalised_poses();
@@ -172,7 +174,7 @@ std::optional<GraphLocalizer::Output> GraphLocalizer::Update(Timestamp t) {
 
   // Recovery after a jump: the estimate and the absolute sensors disagree for a while, and the
   // map does not back the estimate (GNSS multipath while the landmarks agree is no jump).
-  if (gnss_far_count_ > 0 && MapSupports(t)) {
+  if (gnss_far_count_ > 0 && MapSupports(t, rejected_now)) {
     summary_.gnss_far_fixes_map_supported += gnss_far_count_;
     gnss_far_count_ = 0;
   }

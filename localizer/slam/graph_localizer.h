@@ -97,11 +97,13 @@ struct GraphLocalizerOptions {
   int divergence_consecutive = 10;
   // GNSS multipath is not a divergence: while at least map_support_min_landmarks map-associated
   // landmark states seen in the last map_support_window_s agree with the map (chi2 below
-  // map_support_chi2 after the solve), far GNSS fixes count only towards the much longer
+  // map_support_chi2 after the solve) and outnumber the disagreeing ones map_support_ratio
+  // to one, far GNSS fixes count only towards the much longer
   // divergence_consecutive_with_map_support (a consistent wrong association still recovers).
   int map_support_min_landmarks = 3;
   double map_support_window_s = 2.0;
   double map_support_chi2 = 9.21;
+  double map_support_ratio = 2.0;        // Agreeing / disagreeing (incl. just rejected) at least.
   int divergence_consecutive_with_map_support = 150;  // 30 s of 5 Hz fixes.
   double identified_outlier_distance_m = 1.5;
 
@@ -181,7 +183,8 @@ class GraphLocalizer {
   void AttachObservations(NodeId node, const SE2& T_map_node, const Eigen::Matrix3d& pose_cov);
   void AssociateToMap(const Eigen::Matrix3d& pose_cov);
   void CheckMapConsistency();
-  bool MapSupports(Timestamp t) const;
+  // Whether the map backs the estimate at t (rejected_now: map priors dropped in this update).
+  bool MapSupports(Timestamp t, int rejected_now) const;
   void RefreshLandmarkStates();
   void OnLandmarksLeft(const std::vector<LandmarkStateId>& ids);
   void Reactivate(LandmarkState& s);

@@ -299,9 +299,9 @@ void GraphLocalizer::CheckMapConsistency() {
   }
 }
 
-bool GraphLocalizer::MapSupports(Timestamp t) const {
+bool GraphLocalizer::MapSupports(Timestamp t, int rejected_now) const {
   if (!map_) return false;
-  int agreeing = 0;
+  int agreeing = 0, disagreeing = rejected_now;
   for (const LandmarkStateId id : graph_.Landmarks()) {
     const LandmarkState& s = landmarks_.at(id);
     if (!graph_.HasMapPrior(id) || s.sensor_id.has_value() || t - s.last_seen > options_.map_support_window_s) {
@@ -310,9 +310,10 @@ bool GraphLocalizer::MapSupports(Timestamp t) const {
     const MapCandidate& c = map_match_.at(id);
     const double map_var = std::pow(map_->SigmaOf(c.landmark_index), 2) + std::pow(options_.map_model_sigma_m, 2);
     const double chi2 = graph_.MapPriorChi2(id) * map_var / (map_var + 1.0 / info_sum_.at(id));
-    if (chi2 <= options_.map_support_chi2 && ++agreeing >= options_.map_support_min_landmarks) return true;
+    (chi2 <= options_.map_support_chi2 ? agreeing : disagreeing)++;
   }
-  return false;
+  // A drifting estimate keeps a few landmarks that still fit: the agreeing ones must dominate.
+  return agreeing >= options_.map_support_min_landmarks && agreeing >= options_.map_support_ratio * disagreeing;
 }
 
 void GraphLocalizer::RefreshLandmarkStates() {
