@@ -93,7 +93,7 @@ Status ObservationReportOptions::Validate() const {
   }
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!positive(batch_interval_s) || !positive(view_sample_interval_s) || !positive(pass_gap_s) ||
-      !(settle_s >= 0.0) || !positive(max_pose_sigma_m) || !positive(range_fraction) ||
+      !(settle_s >= 0.0) || !(seen_radius_m >= 0.0) || !positive(max_pose_sigma_m) || !positive(range_fraction) ||
       range_fraction > 1.0 || !(fov_margin_rad >= 0.0) || !(min_range_m >= 0.0) ||
       !(lidar_detections_per_s >= 0.0) || !(radar_detections_per_s >= 0.0) ||
       !std::isfinite(unix_offset_s) || min_candidate_observations < 1) {
@@ -278,6 +278,22 @@ bool ObservationReporter::AddCandidate(const slam::LandmarkState& s, proto::v1::
   return true;
 }
 
+void ObservationReporter::MarkSeenNear(const Eigen::Vector2d& p_m) {
+  if (!p_m.allFinite()) return;
+  const double r = options_.seen_radius_m;
+  const auto [x0, y0] = CellOf(p_m - Eigen::Vector2d::Constant(r));
+  const auto [x1, y1] = CellOf(p_m + Eigen::Vector2d::Constant(r));
+  for (int64_t x = x0; x <= x1; ++x) {
+    for (int64_t y = y0; y <= y1; ++y) {
+      const auto cell = grid_.find({x, y});
+      if (cell == grid_.end()) continue;
+      for (const int i : cell->second.points) {
+        if ((map_[i].points_m[0] - p_m).norm() <= r) seen_near_state_.insert(i);
+      }
+    }
+  }
+}
+
 std::vector<proto::v1::ObservationBatch> ObservationReporter::Collect(
     double t_s, const std::vector<slam::LandmarkState>& states, int64_t map_revision, bool final) {
   std::vector<proto::v1::ObservationBatch> out;
@@ -301,6 +317,7 @@ std::vector<proto::v1::ObservationBatch> ObservationReporter::Collect(
   // States: associated map landmarks and new-landmark candidates, once each.
   for (const slam::LandmarkState& s : states) {
     if (s.map_id) associated_map_ids_.insert(*s.map_id);
+    if (s.kind == ObservationKind::kPoint) MarkSeenNear(s.value);
     if (reported_.count(s.id) || s.last_seen.seconds >= settled_before) continue;
     const bool added = s.map_id ? AddAssociated(s, &b) : AddCandidate(s, &b);
     // A state too young for a candidate may still grow; everything else is decided.
@@ -318,8 +335,8 @@ std::vector<proto::v1::ObservationBatch> ObservationReporter::Collect(
     const LocalMapLandmark& l = map_[it->first];
     char* end = nullptr;
     const long long id = std::strtoll(l.id.c_str(), &end, 10);
-    if (!associated_map_ids_.count(l.id) && end != l.id.c_str() && *end == '\0' && id > 0 &&
-        pass.expected_detections > 0.0) {
+    const bool detected = associated_map_ids_.count(l.id) > 0 || seen_near_state_.count(it->first) > 0;
+    if (!detected && end != l.id.c_str() && *end == '\0' && id > 0 && pass.expected_detections > 0.0) {
       proto::v1::NegativeEvidence* n = b.add_negative();
       n->set_landmark_id(id);
       n->set_num_passes(pass.num_passes);

@@ -8,7 +8,7 @@
 //   - candidates: a confirmed landmark state of a known class that matched no map landmark;
 //   - negative evidence: a point map landmark (pole, tree, corner) that was in the field of view
 //     and range of a sensor at some pose, not occluded by a map wall, fence or guard rail, and
-//     that no landmark state was associated to.
+//     that no landmark state was associated to or lies near (seen_radius_m).
 // Each landmark state is reported once, when it has not been seen for settle_s (its estimate has
 // left the sliding window) or at the end of the drive. Negative evidence is reported per pass
 // (a run of poses with the landmark in view) once the pass ended settle_s ago.
@@ -56,6 +56,9 @@ struct ObservationReportOptions {
   double min_range_m = 2.0;
   // In view again after this long out of view: a new pass.
   double pass_gap_s = 3.0;
+  // A map landmark with any landmark state within this distance was detected, associated or
+  // not (an ambiguous association is no evidence of absence).
+  double seen_radius_m = 1.0;
   // Expected associations per second in view, by sensor type (the sensor model's prediction
   // behind NegativeEvidence.expected_detections; the merge reads P(miss | present) =
   // exp(-expected_detections)).
@@ -116,6 +119,7 @@ class ObservationReporter {
   };
   void CheckView(double t_s, const SE2& T_map_vehicle);
   bool Occluded(const Eigen::Vector2d& from, const Eigen::Vector2d& to) const;
+  void MarkSeenNear(const Eigen::Vector2d& p_m);
   std::pair<int64_t, int64_t> CellOf(const Eigen::Vector2d& p) const;
   bool AddAssociated(const slam::LandmarkState& s, proto::v1::ObservationBatch* b);
   bool AddCandidate(const slam::LandmarkState& s, proto::v1::ObservationBatch* b);
@@ -130,6 +134,7 @@ class ObservationReporter {
   std::map<std::pair<int64_t, int64_t>, Cell> grid_;
   std::map<int, Pass> passes_;           // Map landmark index -> its pass in progress.
   std::set<std::string> associated_map_ids_;  // Map landmarks some state was associated to.
+  std::set<int> seen_near_state_;        // Map landmark indices with a state within seen_radius_m.
   std::set<slam::LandmarkStateId> reported_;
 
   double last_view_t_s_ = -1e300;

@@ -135,6 +135,24 @@ TEST_F(ObservationReporterTest, AssociatedStateIsReportedOnceAndSuppressesNegati
   EXPECT_TRUE(r.Collect(30.0, {seen, fresh, radar}, 7, /*final=*/true).empty());  // Nothing left.
 }
 
+TEST_F(ObservationReporterTest, UnassociatedStateNextToTheLandmarkCountsAsDetection) {
+  ObservationReporter r(options_, *projection_, Lidar(), nullptr);
+  r.SetMap({Point("11", LandmarkClass::kCorner, 20.0, 8.0), Point("12", LandmarkClass::kCorner, 20.0, -8.0)});
+  slam::LandmarkState near;  // Ambiguous between two map corners, say: no association, but seen.
+  near.id = 5;
+  near.landmark_class = LandmarkClass::kCorner;
+  near.value = {20.4, 8.3};
+  near.covariance = Eigen::Matrix2d::Identity() * 0.01;
+  near.num_observations = 2;  // Too few for a candidate.
+  near.last_seen = Timestamp(3.0);
+  Drive(&r);
+  const auto b = r.Collect(10.0, {near}, 1, /*final=*/true);
+  ASSERT_EQ(b.size(), 1u);
+  ASSERT_EQ(b[0].negative_size(), 1);
+  EXPECT_EQ(b[0].negative(0).landmark_id(), 12);
+  EXPECT_EQ(b[0].candidates_size(), 0);
+}
+
 TEST_F(ObservationReporterTest, UncertainPosesGiveNoNegativeEvidence) {
   ObservationReporter r(options_, *projection_, Lidar(), nullptr);
   r.SetMap({Point("11", LandmarkClass::kPole, 20.0, 8.0)});
