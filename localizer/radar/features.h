@@ -55,7 +55,7 @@ struct PointFeatureOptions {
   // between radars (RadarScenes medians -13 and -9 dBsm). The bounds come from the simulated
   // city drives (localizer/radar/README.md); -inf / +inf disable them.
   double min_rcs_db = -13.0;
-  double max_rcs_db = 2.0;
+  double max_rcs_db = 1.5;
   // Point features farther than this from the vehicle origin (m) are not made: at 40 m the
   // azimuth noise alone spreads a pole's detections over 0.3-0.7 m, so the cluster mean is no
   // longer a useful measurement and far clusters are mostly mixtures (a tree with the hedge
@@ -90,7 +90,7 @@ struct FeatureOptions {
   // where the points carry RCS): the flanks of a row of parked cars (+10 dBsm in the simulator
   // against walls at +5) and rows of weak kerb scatterers make straight, thin point sets too.
   double min_line_rcs_db = -8.0;
-  double max_line_rcs_db = 2.5;
+  double max_line_rcs_db = 1.5;
   double line_inlier_k_sigma = 2.0;
   double min_line_threshold_m = 0.2;
 
