@@ -60,6 +60,9 @@ std::vector<radar::RadarSensor> ReadTrueMountings(const std::string& path) {
 
 int RunCalibrateCommand(int argc, const char* const* argv) {
   std::string drive, out, reference;
+  int64_t rounds = 2;
+  bool hold_positions = false, no_time_offset = false;
+  double prior_alpha = radar::CalibrationOptions{}.prior_alpha;
   FlagParser flags("localizer calibrate",
                    "Offline radar calibration (Step 3b): mounting yaw, position (needs yaw rate) "
                    "and the Doppler/azimuth scale factors of every radar from the whole drive, "
@@ -67,11 +70,16 @@ int RunCalibrateCommand(int argc, const char* const* argv) {
   flags.AddString("drive", &drive, "drive folder", true);
   flags.AddString("out", &out, "calibration file to write (JSON)", true);
   flags.AddString("reference", &reference, "truth | radar (default: truth when truth.csv has vx and yaw_rate, else radar)");
+  flags.AddBool("hold-positions", &hold_positions, "keep drive.json's mounting positions (estimate yaw and scale factors only)");
+  flags.AddBool("no-time-offset", &no_time_offset, "do not search the radars' time offset against truth.csv");
+  flags.AddDouble("prior-alpha", &prior_alpha, "1-sigma prior of the scale factors around 1 (drive.json)");
+  flags.AddInt("rounds", &rounds, "inlier selections with the mountings of the previous round (first: drive.json)");
   if (const auto exit_code = ParseCommandFlags(flags, "localizer calibrate", argc, argv)) return *exit_code;
   auto fail = [](const std::string& m, int code) {
     std::cerr << "localizer calibrate: " << m << "\n";
     return code;
   };
+  if (rounds < 1 || rounds > 10) return fail("--rounds must be in 1..10", 2);
   if (!reference.empty() && reference != "truth" && reference != "radar") {
     return fail("--reference must be truth or radar, is '" + reference + "'", 2);
   }
@@ -88,35 +96,57 @@ int RunCalibrateCommand(int argc, const char* const* argv) {
   }
 
   radar::RadarOdometryOptions options;
-  radar::RadarOdometry odometry(nominal, options);
+  radar::Calibration cal;
+  radar::TimeOffsetEstimate offset;
+  radar::CalibrationOptions cal_options;
+  if (hold_positions) cal_options.min_yaw_rate_for_position_radps = INFINITY;
+  if (no_time_offset) cal_options.max_time_offset_s = 0.0;
+  cal_options.prior_alpha = prior_alpha;
+  if (Status st = cal_options.Validate(); !st.ok()) return fail(st.message(), 2);
   std::vector<radar::CalibrationObservation> obs;
-  std::vector<OdometrySample> samples;
-  int skipped = 0;
-  radar::RunOverScans(
-      &odometry, scans, options,
-      [&](const radar::OdometryCycle& c) {
-        radar::AppendCalibrationObservations(c, &obs);
-        samples.push_back({c.t, c.motion[1], c.motion[2], c.motion[0], c.status});
-      },
-      [&](const Status&) { ++skipped; });
-  if (reference == "truth") {
-    radar::SetReferenceMotion([&](Timestamp t) { return eval::InterpolateTruthMotion(*truth, t); }, &obs);
-  } else {
-    radar::SetReferenceMotion(
-        [&](Timestamp t) -> std::optional<Eigen::Vector3d> {
-          auto it = std::lower_bound(samples.begin(), samples.end(), t,
-                                     [](const OdometrySample& a, Timestamp v) { return a.t < v; });
-          if (it == samples.begin() || it == samples.end()) return std::nullopt;
-          const auto& a = *(it - 1);
-          const auto& b = *it;
-          if (a.status != OdometryStatus::kOk || b.status != OdometryStatus::kOk) return std::nullopt;
-          const double f = (t - a.t) / std::max(1e-9, b.t - a.t);
-          return Eigen::Vector3d(a.yaw_rate_radps + f * (b.yaw_rate_radps - a.yaw_rate_radps),
-                                 a.vx_mps + f * (b.vx_mps - a.vx_mps), a.vy_mps + f * (b.vy_mps - a.vy_mps));
+  // The static detections are the odometry's inliers; a band around the motion of wrong
+  // mountings cuts their residuals asymmetrically, so the selection is repeated with the
+  // calibrated mountings (scan stamps kept as recorded: the time offset is searched anew).
+  std::vector<radar::RadarSensor> selection = nominal;
+  for (int64_t round = 0; round < rounds; ++round) {
+    radar::RadarOdometry odometry(selection, options);
+    std::vector<OdometrySample> samples;
+    obs.clear();
+    radar::RunOverScans(
+        &odometry, scans, options,
+        [&](const radar::OdometryCycle& c) {
+          radar::AppendCalibrationObservations(c, &obs);
+          samples.push_back({c.t, c.motion[1], c.motion[2], c.motion[0], c.status});
         },
-        &obs);
+        [&](const Status&) {});
+    if (reference == "truth") {
+      // Against a reference system the radars' time offset to it is observable (every
+      // acceleration shows it): searched together with the mountings.
+      cal = radar::CalibrateOfflineAgainstReference(
+          obs, nominal, [&](Timestamp t) { return eval::InterpolateTruthMotion(*truth, t); },
+          cal_options, &offset);
+      radar::SetReferenceMotion(
+          [&](Timestamp t) { return eval::InterpolateTruthMotion(*truth, t + offset.time_offset_s); },
+          &obs);
+    } else {
+      radar::SetReferenceMotion(
+          [&](Timestamp t) -> std::optional<Eigen::Vector3d> {
+            auto it = std::lower_bound(samples.begin(), samples.end(), t,
+                                       [](const OdometrySample& a, Timestamp v) { return a.t < v; });
+            if (it == samples.begin() || it == samples.end()) return std::nullopt;
+            const auto& a = *(it - 1);
+            const auto& b = *it;
+            if (a.status != OdometryStatus::kOk || b.status != OdometryStatus::kOk) return std::nullopt;
+            const double f = (t - a.t) / std::max(1e-9, b.t - a.t);
+            return Eigen::Vector3d(a.yaw_rate_radps + f * (b.yaw_rate_radps - a.yaw_rate_radps),
+                                   a.vx_mps + f * (b.vx_mps - a.vx_mps), a.vy_mps + f * (b.vy_mps - a.vy_mps));
+          },
+          &obs);
+      cal = radar::CalibrateOffline(obs, nominal, cal_options);
+    }
+    selection = cal.Apply(nominal);
+    for (auto& sensor : selection) sensor.time_offset_s = 0.0;
   }
-  radar::Calibration cal = radar::CalibrateOffline(obs, nominal, radar::CalibrationOptions{});
   cal.reference = reference;
   {
     std::ofstream f(out);
@@ -130,7 +160,12 @@ int RunCalibrateCommand(int argc, const char* const* argv) {
   std::printf("calibration of %s against %s: %zu scans with static detections, rms yaw rate %.3f rad/s"
               " (positions need >= %.2f)\n",
               log.info().name.c_str(), reference.c_str(), obs.size(), rms_w,
-              radar::CalibrationOptions{}.min_yaw_rate_for_position_radps);
+              cal_options.min_yaw_rate_for_position_radps);
+  if (offset.estimated) {
+    std::printf("  radar time offset against the reference %+.4f s (added to the scan stamps; "
+                "Doppler residual rms %.4f m/s at 0, %.4f m/s at the offset, %d detections)\n",
+                offset.time_offset_s, offset.rms_at_zero_mps, offset.rms_mps, offset.num_detections);
+  }
   std::printf("  sensor   yaw deg (nominal%s)     x m      y m   alpha_vD  alpha_thetaS  detections  residual m/s\n",
               truth_mountings.empty() ? "" : ", true");
   for (const auto& c : cal.sensors) {

@@ -32,7 +32,7 @@ struct RunOutput {
   std::vector<radar::CalibrationObservation> observations;  // Motion set afterwards.
   int issues = 0;
   double seconds = 0.0;
-  int ok = 0, predicted = 0, failed = 0, rejected = 0, raw_ok = 0;
+  int ok = 0, predicted = 0, failed = 0, rejected = 0, reselected = 0, raw_ok = 0;
   double inliers = 0.0, detections = 0.0, noise_scale = 0.0;
 };
 
@@ -56,6 +56,7 @@ RunOutput Run(const std::vector<RadarScan>& scans, const std::vector<radar::Rada
         (c.status == OdometryStatus::kOk ? out.ok
          : c.status == OdometryStatus::kPredicted ? out.predicted : out.failed)++;
         out.rejected += c.raw_rejected ? 1 : 0;
+        out.reselected += c.reselected ? 1 : 0;
         if (c.raw.ok()) {
           ++out.raw_ok;
           out.inliers += c.raw.num_inliers;
@@ -63,12 +64,13 @@ RunOutput Run(const std::vector<RadarScan>& scans, const std::vector<radar::Rada
           out.noise_scale += c.raw.noise_scale;
         }
         char row[512];
-        std::snprintf(row, sizeof(row), "%.6f,%.6f,%.6f,%.7f,%s,%d,%d,%d,%d,%.3f,%.6f,%.7f,%d",
+        std::snprintf(row, sizeof(row), "%.6f,%.6f,%.6f,%.7f,%s,%d,%d,%d,%d,%.3f,%.6f,%.7f,%d,%d",
                       c.t.seconds, c.raw.motion[1], c.raw.motion[2], c.raw.motion[0],
                       radar::TerminationName(c.raw.termination), c.num_scans,
                       c.raw.num_detections, c.raw.num_gated, c.raw.num_inliers, c.raw.noise_scale,
                       std::sqrt(std::max(0.0, c.raw.covariance(1, 1))),
-                      std::sqrt(std::max(0.0, c.raw.covariance(0, 0))), c.raw_rejected ? 1 : 0);
+                      std::sqrt(std::max(0.0, c.raw.covariance(0, 0))), c.raw_rejected ? 1 : 0,
+                      c.reselected ? 1 : 0);
         out.raw_rows.push_back(row);
         const size_t before = out.observations.size();
         radar::AppendCalibrationObservations(c, &out.observations);
@@ -148,7 +150,9 @@ Status LoadRadarForOdometry(const std::string& drive, io::DriveLog* log,
 int RunOdometryCommand(int argc, const char* const* argv) {
   std::string drive, out, calibration_file, calibrate, method = "kellner";
   double rate_hz = 20.0, window_s = 0.1;
-  bool quiet = false;
+  bool quiet = false, no_time_sync = false, no_gate = false, no_odrc = false, per_radar_noise = false,
+       no_reselect = false;
+  double threshold_sigmas = radar::EgoMotionOptions{}.msac_threshold_sigmas;
   FlagParser flags("localizer odometry",
                    "Radar odometry after Kellner (paper Sec. III-B): one system over all radars "
                    "with time sync, gate + MSAC, ODRc, outlier prediction. Writes odometry.csv "
@@ -161,6 +165,13 @@ int RunOdometryCommand(int argc, const char* const* argv) {
   flags.AddDouble("rate", &rate_hz, "output rate (Hz)");
   flags.AddDouble("window", &window_s, "window length (s); must exceed the radars' scan period");
   flags.AddBool("quiet", &quiet, "do not print skipped-input messages");
+  // Ablations of the steps (kellner only).
+  flags.AddDouble("threshold-sigmas", &threshold_sigmas, "Step 2 inlier band in measured sigmas (1.04: 70 % of static detections)");
+  flags.AddBool("no-time-sync", &no_time_sync, "Step 1 without the time sync of the scans to T_odo");
+  flags.AddBool("no-gate", &no_gate, "Step 2 without the vehicle-model gate");
+  flags.AddBool("no-odrc", &no_odrc, "Step 3a: plain ODR, no bias compensation");
+  flags.AddBool("no-reselect", &no_reselect, "Step 4a: prediction only, no re-selection around the prediction");
+  flags.AddBool("per-radar-noise", &per_radar_noise, "Step 2: noise scale measured per radar (default: per window)");
   if (const auto exit_code = ParseCommandFlags(flags, "localizer odometry", argc, argv)) return *exit_code;
   auto fail = [](const std::string& m, int code) {
     std::cerr << "localizer odometry: " << m << "\n";
@@ -174,6 +185,12 @@ int RunOdometryCommand(int argc, const char* const* argv) {
   options.output_rate_hz = rate_hz;
   options.window_s = window_s;
   if (method == "naive") options.method = radar::RadarOdometryOptions::Method::kNaive;
+  options.ego_motion.msac_threshold_sigmas = threshold_sigmas;
+  options.ego_motion.time_sync = !no_time_sync;
+  options.ego_motion.gating = !no_gate;
+  options.ego_motion.odr.bias_compensation = !no_odrc;
+  if (per_radar_noise) options.ego_motion.per_sensor_noise_scale = true;
+  options.reselect_around_prediction = !no_reselect;
   if (Status s = options.Validate(); !s.ok()) return fail(s.message(), 2);
 
   io::DriveLog log;
@@ -223,16 +240,16 @@ int RunOdometryCommand(int argc, const char* const* argv) {
   {
     std::ofstream f(out + "/odometry_raw.csv");
     f << "t,raw_vx,raw_vy,raw_yaw_rate,termination,scans,detections,gated,inliers,noise_scale,"
-         "sd_vx,sd_yaw_rate,rejected\n";
+         "sd_vx,sd_yaw_rate,rejected,reselected\n";
     for (const auto& r : run.raw_rows) f << r << "\n";
     if (!f) return fail(out + "/odometry_raw.csv: cannot write", 1);
   }
   const double duration = run.samples.empty() ? 0.0 : run.samples.back().t - run.samples.front().t;
   const int converged = run.raw_ok;
   std::printf("odometry (%s) of %s: %zu scans, %zu cycles at %.0f Hz: ok %d, predicted %d, failed %d"
-              " (Step 4a rejected %d)\n",
+              " (Step 4a rejected %d, re-selected around the prediction %d)\n",
               method.c_str(), log.info().name.c_str(), scans.size(), run.samples.size(), rate_hz,
-              run.ok, run.predicted, run.failed, run.rejected);
+              run.ok, run.predicted, run.failed, run.rejected, run.reselected);
   if (converged > 0) {
     std::printf("  inliers per cycle %.1f of %.1f detections (%.0f %%), noise scale %.2f x drive.json sigmas\n",
                 run.inliers / converged, run.detections / converged,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <array>
+#include <limits>
 #include <memory>
 
 #include <ceres/ceres.h>
@@ -28,6 +29,11 @@ Status CalibrationOptions::Validate() const {
   if (!(huber_sigmas > 0.0)) return InvalidArgumentError("CalibrationOptions.huber_sigmas must be > 0");
   if (online_window < 1) return InvalidArgumentError("CalibrationOptions.online_window must be >= 1");
   if (max_iterations < 1) return InvalidArgumentError("CalibrationOptions.max_iterations must be >= 1");
+  if (!(max_time_offset_s >= 0.0) || !(time_offset_step_s > 0.0) || time_offset_rounds < 1) {
+    return InvalidArgumentError(
+        "CalibrationOptions: max_time_offset_s must be >= 0, time_offset_step_s > 0, "
+        "time_offset_rounds >= 1");
+  }
   return Status::Ok();
 }
 
@@ -41,6 +47,7 @@ std::vector<RadarSensor> Calibration::Apply(const std::vector<RadarSensor>& init
         s.yaw_rad = c.sensor.yaw_rad;
         s.alpha_doppler = c.sensor.alpha_doppler;
         s.alpha_azimuth = c.sensor.alpha_azimuth;
+        s.time_offset_s = c.sensor.time_offset_s;
       }
     }
   }
@@ -322,6 +329,108 @@ Calibration CalibrateOffline(const std::vector<CalibrationObservation>& observat
     c.residual_rms_mps = ResidualRms(c.sensor, data[k]);
     cal.sensors.push_back(c);
   }
+  return cal;
+}
+
+TimeOffsetEstimate EstimateTimeOffset(
+    const std::vector<CalibrationObservation>& observations,
+    const std::vector<RadarSensor>& sensors,
+    const std::function<std::optional<Eigen::Vector3d>(Timestamp)>& reference,
+    const CalibrationOptions& options) {
+  TimeOffsetEstimate out;
+  // Detections with their sensor, flattened once.
+  struct Item {
+    const RadarSensor* sensor;
+    double t, azimuth, doppler;
+  };
+  std::vector<Item> items;
+  for (const auto& ob : observations) {
+    const auto s = std::find_if(sensors.begin(), sensors.end(),
+                                [&](const RadarSensor& r) { return r.id == ob.sensor; });
+    if (s == sensors.end()) continue;
+    for (const auto& d : ob.azimuth_doppler) items.push_back({&*s, ob.t.seconds, d[0], d[1]});
+  }
+  auto residuals = [&](double shift_s, std::vector<double>* r) {
+    r->clear();
+    for (const auto& it : items) {
+      const std::optional<Eigen::Vector3d> m = reference(Timestamp(it.t + shift_s));
+      if (!m) {
+        r->push_back(std::numeric_limits<double>::quiet_NaN());
+        continue;
+      }
+      const RadarSensor& s = *it.sensor;
+      const double theta = s.yaw_rad + s.alpha_azimuth * it.azimuth;
+      const double pred = std::cos(theta) * ((*m)[1] - (*m)[0] * s.y_m) +
+                          std::sin(theta) * ((*m)[2] + (*m)[0] * s.x_m);
+      r->push_back(-s.alpha_doppler * it.doppler - pred);
+    }
+  };
+  std::vector<double> r;
+  residuals(0.0, &r);
+  std::vector<double> abs_r;
+  for (double v : r) {
+    if (std::isfinite(v)) abs_r.push_back(std::abs(v));
+  }
+  if (abs_r.size() < 10) return out;
+  std::nth_element(abs_r.begin(), abs_r.begin() + abs_r.size() / 2, abs_r.end());
+  const double truncation = std::max(1e-3, 3.0 * 1.4826 * abs_r[abs_r.size() / 2]);
+  const double t2 = truncation * truncation;
+  // Truncated quadratic cost; detections without reference at a shift count as truncated, so
+  // that shifts beyond the reference's ends are not favoured.
+  auto cost = [&](double shift_s, double* rms, int* kept) {
+    residuals(shift_s, &r);
+    double c = 0.0, sum = 0.0;
+    int n = 0;
+    for (double v : r) {
+      if (std::isfinite(v) && v * v <= t2) {
+        c += v * v;
+        sum += v * v;
+        ++n;
+      } else {
+        c += t2;
+      }
+    }
+    if (rms != nullptr) *rms = n > 0 ? std::sqrt(sum / n) : 0.0;
+    if (kept != nullptr) *kept = n;
+    return c;
+  };
+  cost(0.0, &out.rms_at_zero_mps, &out.num_detections);
+  if (options.max_time_offset_s <= 0.0) return out;
+  const int steps = static_cast<int>(std::floor(options.max_time_offset_s / options.time_offset_step_s));
+  std::vector<double> costs;
+  for (int k = -steps; k <= steps; ++k) costs.push_back(cost(k * options.time_offset_step_s, nullptr, nullptr));
+  const int best = static_cast<int>(std::min_element(costs.begin(), costs.end()) - costs.begin());
+  double shift = (best - steps) * options.time_offset_step_s;
+  if (best > 0 && best + 1 < static_cast<int>(costs.size())) {
+    // Vertex of the parabola through the best grid point and its neighbours.
+    const double a = costs[best - 1], b = costs[best], c = costs[best + 1];
+    const double denom = a - 2.0 * b + c;
+    if (denom > 0.0) shift += 0.5 * (a - c) / denom * options.time_offset_step_s;
+  }
+  out.time_offset_s = shift;
+  cost(shift, &out.rms_mps, &out.num_detections);
+  out.estimated = true;
+  return out;
+}
+
+Calibration CalibrateOfflineAgainstReference(
+    const std::vector<CalibrationObservation>& observations,
+    const std::vector<RadarSensor>& initial,
+    const std::function<std::optional<Eigen::Vector3d>(Timestamp)>& reference,
+    const CalibrationOptions& options, TimeOffsetEstimate* offset) {
+  std::vector<RadarSensor> current = initial;
+  Calibration cal;
+  TimeOffsetEstimate estimate;
+  for (int round = 0; round < options.time_offset_rounds; ++round) {
+    estimate = EstimateTimeOffset(observations, current, reference, options);
+    std::vector<CalibrationObservation> shifted = observations;
+    for (auto& ob : shifted) ob.t = ob.t + estimate.time_offset_s;
+    SetReferenceMotion(reference, &shifted);
+    cal = CalibrateOffline(shifted, initial, options);
+    for (auto& c : cal.sensors) c.sensor.time_offset_s = estimate.time_offset_s;
+    current = cal.Apply(initial);
+  }
+  if (offset != nullptr) *offset = estimate;
   return cal;
 }
 

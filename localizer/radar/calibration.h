@@ -60,6 +60,14 @@ struct CalibrationOptions {
   double huber_sigmas = 2.0;     // Robust loss on the normalised residual (offline).
   int online_window = 5000;      // Per-scan estimates kept by the median filter.
   int max_iterations = 50;       // Ceres iterations (offline).
+  // Time offset of the radars' stamps against the reference (offline, reference system only):
+  // the reference's clock and the radars' may differ by a latency, which turns every
+  // acceleration into a Doppler residual and drags the mounting estimate. Searched on a grid of
+  // time_offset_step_s within +-max_time_offset_s (then refined by a parabola), common to all
+  // radars; 0 disables the search.
+  double max_time_offset_s = 0.3;
+  double time_offset_step_s = 0.005;
+  int time_offset_rounds = 2;    // Alternations of offset search and mounting calibration.
   Status Validate() const;
 };
 
@@ -79,6 +87,34 @@ struct Calibration {
   // The calibrated sensors, in the order of `initial` (sensors without a calibration keep theirs).
   std::vector<RadarSensor> Apply(const std::vector<RadarSensor>& initial) const;
 };
+
+// The common time offset s of the radars against a reference motion: the shift of the scan
+// stamps (t -> t + s) that minimises the truncated quadratic Doppler cost of all observations
+// (their `t` the radars' own stamps, their `motion` ignored) under `sensors`' mountings, with
+// the reference evaluated at t + s. The truncation is 3 robust standard deviations of the
+// residuals at s = 0. Returns 0 when the reference covers no observation.
+struct TimeOffsetEstimate {
+  double time_offset_s = 0.0;
+  double rms_at_zero_mps = 0.0;   // Rms of the kept residuals at s = 0 and at the estimate.
+  double rms_mps = 0.0;
+  int num_detections = 0;
+  bool estimated = false;
+};
+TimeOffsetEstimate EstimateTimeOffset(
+    const std::vector<CalibrationObservation>& observations,
+    const std::vector<RadarSensor>& sensors,
+    const std::function<std::optional<Eigen::Vector3d>(Timestamp)>& reference,
+    const CalibrationOptions& options);
+
+// Offline calibration against a reference system with the time offset: alternately the offset
+// (EstimateTimeOffset) and the mountings (CalibrateOffline at the shifted stamps), for
+// options.time_offset_rounds rounds. `observations` carry the radars' own stamps. The offset
+// is written into every sensor's time_offset_s; `offset` (optional) receives the last search.
+Calibration CalibrateOfflineAgainstReference(
+    const std::vector<CalibrationObservation>& observations,
+    const std::vector<RadarSensor>& initial,
+    const std::function<std::optional<Eigen::Vector3d>(Timestamp)>& reference,
+    const CalibrationOptions& options, TimeOffsetEstimate* offset = nullptr);
 
 // One scan's estimate (the online path's per-cycle step). Returns false when the scan is too
 // small or the problem does not converge.

@@ -21,6 +21,7 @@ json::Value CalibrationToJson(const Calibration& calibration) {
     s["yaw"] = c.sensor.yaw_rad;
     s["alpha_doppler"] = c.sensor.alpha_doppler;
     s["alpha_azimuth"] = c.sensor.alpha_azimuth;
+    s["time_offset_s"] = c.sensor.time_offset_s;
     json::Value est = json::Value::MakeArray();
     if (c.yaw_estimated) est.push_back("yaw");
     if (c.position_estimated) est.push_back("position");
@@ -80,6 +81,10 @@ StatusOr<Calibration> CalibrationFromJson(const json::Value& value) {
     RL_RETURN_IF_ERROR(number("yaw", &c.sensor.yaw_rad, true));
     RL_RETURN_IF_ERROR(number("alpha_doppler", &c.sensor.alpha_doppler, false));
     RL_RETURN_IF_ERROR(number("alpha_azimuth", &c.sensor.alpha_azimuth, false));
+    RL_RETURN_IF_ERROR(number("time_offset_s", &c.sensor.time_offset_s, false));
+    if (std::abs(c.sensor.time_offset_s) > 10.0) {
+      return InvalidArgumentError(where + ".time_offset_s must be within +-10 s");
+    }
     if (!(c.sensor.alpha_doppler > 0.0) || !(c.sensor.alpha_azimuth > 0.0)) {
       return InvalidArgumentError(where + ": alpha_doppler and alpha_azimuth must be > 0");
     }

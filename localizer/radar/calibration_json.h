@@ -4,9 +4,10 @@
 // writes the file, this converts. Layout:
 //   {"format": "rl-radar-calibration/1", "reference": "truth",
 //    "sensors": [{"id": 1, "x": 3.66, "y": -0.87, "yaw": -1.484, "alpha_doppler": 1.0,
-//                 "alpha_azimuth": 1.0, "estimated": ["yaw", "alpha_doppler", ...],
+//                 "alpha_azimuth": 1.0, "time_offset_s": 0.0, "estimated": ["yaw", "alpha_doppler", ...],
 //                 "num_detections": 12000, "residual_rms_mps": 0.08}]}
-// x, y (m) and yaw (rad) are the mounting in the vehicle frame, as in drive.json.
+// x, y (m) and yaw (rad) are the mounting in the vehicle frame, as in drive.json; time_offset_s
+// (optional, default 0) is added to the radar's scan stamps (its latency against the reference).
 
 #include <string>
 #include <string_view>

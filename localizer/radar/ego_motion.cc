@@ -51,6 +51,9 @@ Status EgoMotionOptions::Validate() const {
   RL_RETURN_IF_ERROR(positive(gate_margin_radps, "gate_margin_radps"));
   RL_RETURN_IF_ERROR(positive(gate_sigmas, "gate_sigmas"));
   RL_RETURN_IF_ERROR(positive(msac_threshold_sigmas, "msac_threshold_sigmas"));
+  if (!(max_noise_scale_change >= 1.0)) {
+    return InvalidArgumentError("EgoMotionOptions.max_noise_scale_change must be >= 1");
+  }
   if (msac.max_iterations < 1) return InvalidArgumentError("EgoMotionOptions.msac.max_iterations must be >= 1");
   if (!(msac.confidence > 0.0 && msac.confidence < 1.0)) {
     return InvalidArgumentError("EgoMotionOptions.msac.confidence must be in (0, 1)");
@@ -237,15 +240,37 @@ std::vector<int> Msac3d(const std::vector<Equation>& eqs, double threshold_sigma
   return result.inliers;
 }
 
+// Multiplies every equation's sigmas by its radar's noise scale (1.4826 median of the
+// normalised residuals z of that radar), or by `window_scale` for radars with few detections.
+void ScaleSigmasPerSensor(const std::vector<double>& z, double window_scale, int min_detections,
+                          std::vector<Equation>* eqs) {
+  int num_slots = 0;
+  for (const auto& e : *eqs) num_slots = std::max(num_slots, e.sensor_slot + 1);
+  std::vector<std::vector<double>> per_slot(num_slots);
+  for (size_t i = 0; i < eqs->size(); ++i) per_slot[(*eqs)[i].sensor_slot].push_back(z[i]);
+  std::vector<double> scale(num_slots, window_scale);
+  for (int j = 0; j < num_slots; ++j) {
+    auto& v = per_slot[j];
+    if (static_cast<int>(v.size()) < min_detections) continue;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    scale[j] = std::max(0.5, 1.4826 * v[v.size() / 2]);
+  }
+  for (auto& e : *eqs) {
+    e.obs.sigma_velocity_mps *= scale[e.sensor_slot];
+    e.obs.sigma_azimuth_rad *= scale[e.sensor_slot];
+  }
+}
+
 int CountSensors(const std::vector<Equation>& eqs, const std::vector<int>& idx, int min_each) {
-  std::vector<std::pair<int, int>> counts;
+  // Slots are the window's scan indices (a handful): one counter each.
+  std::vector<int> counts;
   for (int i : idx) {
-    const int slot = eqs[i].sensor_slot;
-    auto it = std::find_if(counts.begin(), counts.end(), [&](auto& p) { return p.first == slot; });
-    if (it == counts.end()) counts.push_back({slot, 1}); else ++it->second;
+    const size_t slot = static_cast<size_t>(eqs[i].sensor_slot);
+    if (slot >= counts.size()) counts.resize(slot + 1, 0);
+    ++counts[slot];
   }
   int n = 0;
-  for (auto& p : counts) n += p.second >= min_each ? 1 : 0;
+  for (int c : counts) n += c >= min_each ? 1 : 0;
   return n;
 }
 
@@ -307,8 +332,16 @@ OdrResult FitOdr(const std::vector<Equation>& eqs, const std::vector<int>& idx,
 namespace {
 EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_odo,
                             const MotionPrior* prior, const EgoMotionOptions& options,
-                            std::vector<InlierRef>* inliers);
+                            std::vector<InlierRef>* inliers,
+                            const Eigen::Vector3d* hypothesis = nullptr);
 }  // namespace
+
+EgoMotion EstimateEgoMotionAround(const std::vector<ScanInput>& window, Timestamp t_odo,
+                                  const MotionPrior& prior, const Eigen::Vector3d& hypothesis,
+                                  const EgoMotionOptions& options,
+                                  std::vector<InlierRef>* inliers) {
+  return EstimateWithPrior(window, t_odo, &prior, options, inliers, &hypothesis);
+}
 
 EgoMotion EstimateEgoMotion(const std::vector<ScanInput>& window, Timestamp t_odo,
                             const MotionPrior* prior, const EgoMotionOptions& options,
@@ -326,7 +359,7 @@ EgoMotion EstimateEgoMotion(const std::vector<ScanInput>& window, Timestamp t_od
 namespace {
 EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_odo,
                             const MotionPrior* prior, const EgoMotionOptions& options,
-                            std::vector<InlierRef>* inliers) {
+                            std::vector<InlierRef>* inliers, const Eigen::Vector3d* hypothesis) {
   EgoMotion result;
   result.t = t_odo;
   // Step 1.
@@ -346,6 +379,11 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
   std::vector<int> idx;
   // Without a prior (first cycle, after a failure) the 3D plane; else the paper's 2D plane.
   auto consensus = [&](double threshold_sigmas) {
+    if (hypothesis != nullptr) {  // Step 4a's re-selection: the band around the prediction.
+      plane = hypothesis->head<2>();
+      vy_prior = (*hypothesis)[2];
+      return SelectInliers(eqs, *hypothesis, threshold_sigmas);
+    }
     if (prior != nullptr) return Msac2d(eqs, vy_prior, threshold_sigmas, options, &plane);
     Eigen::Vector3d m = Eigen::Vector3d::Zero();
     std::vector<int> in = Msac3d(eqs, threshold_sigmas, options, &m);
@@ -357,7 +395,12 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
     vy_prior = m[2];
     return in;
   };
-  if (options.estimate_noise_scale) {
+  if (hypothesis != nullptr && options.estimate_noise_scale && prior != nullptr &&
+      prior->noise_scale > 0.0) {
+    result.noise_scale = prior->noise_scale;
+    k *= result.noise_scale;
+    idx = consensus(k);
+  } else if (options.estimate_noise_scale) {
     // A wide consensus first, then the scatter of the window around it.
     idx = consensus(options.consensus_threshold_sigmas);
     if (static_cast<int>(idx.size()) >= options.min_inliers) {
@@ -372,9 +415,21 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
       }
       // Median over all detections of the window: robust while the static world is the
       // majority.
-      std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
-      result.noise_scale = std::max(0.5, 1.4826 * z[z.size() / 2]);
-      k *= result.noise_scale;
+      std::vector<double> all = z;
+      std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
+      result.noise_scale = std::max(0.5, 1.4826 * all[all.size() / 2]);
+      if (prior != nullptr && prior->noise_scale > 0.0) {
+        const double limited =
+            std::clamp(result.noise_scale, prior->noise_scale / options.max_noise_scale_change,
+                       prior->noise_scale * options.max_noise_scale_change);
+        result.noise_scale_limited = limited != result.noise_scale;
+        result.noise_scale = limited;
+      }
+      if (options.per_sensor_noise_scale) {
+        ScaleSigmasPerSensor(z, result.noise_scale, options.min_detections_for_sensor_scale, &eqs);
+      } else {
+        k *= result.noise_scale;
+      }
     }
     idx = SelectInliers(eqs, Eigen::Vector3d(plane[0], plane[1], vy_prior), k);
   } else {

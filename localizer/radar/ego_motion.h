@@ -34,6 +34,10 @@ struct RadarSensor {
   double alpha_azimuth = 1.0;       // alpha_{j,thetaS}: scale of the measured azimuth.
   double sigma_doppler_mps = 0.03;  // sigma_vD of the manufacturer (drive.json).
   double sigma_azimuth_rad = 0.0087;  // sigma_thetaS.
+  // Added to the radar's scan stamps to put them on the vehicle (reference) clock: the latency
+  // of the radar's time stamps, a calibration parameter (Step 3b against a reference). 0 = the
+  // stamps are taken as they are.
+  double time_offset_s = 0.0;
 };
 
 // The radars of drive.json with their nominal mounting; sigmas absent there get the defaults
@@ -48,6 +52,10 @@ struct MotionPrior {
   Eigen::Vector3d motion = Eigen::Vector3d::Zero();  // (omega, vx, vy) at t_ref.
   Eigen::Vector3d rate = Eigen::Vector3d::Zero();    // d/dt of motion (rad/s^2, m/s^2, m/s^2).
   double age_s = 0.0;  // Time from the last accepted result to t_ref (widens the gate).
+  // Noise scale (Step 2) of the last accepted cycles whose scale was not limited, 0 when
+  // unknown: the reference of max_noise_scale_change and the scale of the re-selection around a
+  // prediction, since a window whose majority moves cannot measure its own scatter.
+  double noise_scale = 0.0;
 
   Eigen::Vector3d MotionAt(Timestamp t) const { return motion + rate * (t - t_ref); }
   // psi(to) - psi(from): the integral of the extrapolated yaw rate.
@@ -83,6 +91,16 @@ struct EgoMotionOptions {
   // window (1.4826 * median |r_i| / sigma_i under a first, wide MSAC consensus), so that the
   // threshold keeps the intended share of the static detections on any drive without tuning.
   bool estimate_noise_scale = true;
+  // The scale per radar instead of one for the window (radars of one car scatter differently:
+  // RadarScenes' front radars 1.3-1.7x wider than its side radars), so that each radar's
+  // detections are weighted by their own scatter in the ODR; a radar with fewer than
+  // min_detections_for_sensor_scale detections in the window takes the window's scale.
+  bool per_sensor_noise_scale = false;
+  int min_detections_for_sensor_scale = 20;
+  // The measured scale may differ from the last accepted cycles' (MotionPrior::noise_scale) by
+  // at most this factor: a radar's scatter does not jump between cycles, a window whose
+  // majority moves does (its median residual is the movers', 15-35x on the terminal drive).
+  double max_noise_scale_change = 2.0;
   double consensus_threshold_sigmas = 3.0;  // The first, wide MSAC pass (times the nominal sigma).
   MsacOptions msac;
   bool refine_inliers = true;       // Re-select the inliers with the ODR solution and refit,
@@ -90,8 +108,14 @@ struct EgoMotionOptions {
   int min_detections = 10;          // Fewer in the window (after the gate): kTooFewDetections.
   int min_inliers = 8;              // Fewer consensus detections: kTooFewInliers.
   double min_inlier_ratio = 0.15;   // Also kTooFewInliers below this share of the detections.
-  // Step 3a.
-  OdrOptions odr;
+  // Step 3a. The ODR stops at a relative change of 1e-7 (1 um/s at 10 m/s, far below the
+  // noise); OdrOptions' default 1e-10 (scipy.odr's precision, for the reference test) costs
+  // iterations that do not change the result here.
+  OdrOptions odr = [] {
+    OdrOptions o;
+    o.relative_tolerance = 1e-7;
+    return o;
+  }();
 
   Status Validate() const;
 };
@@ -108,6 +132,7 @@ struct EgoMotion {
   int num_inliers = 0;      // Used in the ODR.
   int num_sensors = 0;      // Radars with at least one inlier.
   double noise_scale = 1.0; // Measured scatter over the sensors' nominal sigmas (Step 2).
+  bool noise_scale_limited = false;  // The measured scale was outside max_noise_scale_change.
   bool ok() const { return termination == Termination::kConverged; }
 };
 const char* TerminationName(EgoMotion::Termination t);
@@ -129,6 +154,15 @@ struct InlierRef {
 EgoMotion EstimateEgoMotion(const std::vector<ScanInput>& window, Timestamp t_odo,
                             const MotionPrior* prior, const EgoMotionOptions& options,
                             std::vector<InlierRef>* inliers = nullptr);
+
+// Steps 1, 2 (gate) and 3a with the consensus of Step 2 replaced by the detections within the
+// inlier band around `hypothesis` (Step 4a's prediction at t_odo): when the majority of a window
+// moves (a tractor-trailer crossing in front of a stopped truck), the static minority that
+// agrees with the prediction still measures the ego-motion. Same terminations and result.
+EgoMotion EstimateEgoMotionAround(const std::vector<ScanInput>& window, Timestamp t_odo,
+                                  const MotionPrior& prior, const Eigen::Vector3d& hypothesis,
+                                  const EgoMotionOptions& options,
+                                  std::vector<InlierRef>* inliers = nullptr);
 
 // The naive baseline: RANSAC (inlier count, fixed threshold) on the full 3-parameter system and
 // ordinary least squares on the inliers; no time sync, no gate, no ODR, nominal mounting.

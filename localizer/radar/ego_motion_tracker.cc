@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
+#include <utility>
 
 #include <Eigen/Dense>
 
@@ -51,13 +53,15 @@ Status RadarOdometry::AddScan(const RadarScan& scan) {
     ++counts_.time_backwards;
     return InvalidArgumentError(where + ": time is not finite; scan skipped");
   }
+  // The scan on the vehicle clock (the radar's calibrated stamp latency).
+  const Timestamp t_vehicle = scan.t + it->time_offset_s;
   auto& queue = scans_[scan.sensor.value()];
-  if (!queue.empty() && !(scan.t > queue.back().t)) {
+  if (!queue.empty() && !(t_vehicle > queue.back().t)) {
     ++counts_.time_backwards;
     return InvalidArgumentError(where + ": time not after the previous scan of this sensor (t=" +
                                 std::to_string(queue.back().t.seconds) + "); scan skipped");
   }
-  RadarScan clean{scan.t, scan.sensor, {}};
+  RadarScan clean{t_vehicle, scan.sensor, {}};
   clean.detections.reserve(scan.detections.size());
   int bad = 0;
   for (const auto& d : scan.detections) {
@@ -134,6 +138,11 @@ std::optional<MotionPrior> RadarOdometry::Prior(Timestamp t) const {
   prior.t_ref = last;
   if (!Regress(prior.t_ref, &prior.motion, &prior.rate, &rms)) return std::nullopt;
   prior.age_s = 0.0;
+  std::vector<double> scales(noise_scales_.begin(), noise_scales_.end());
+  if (!scales.empty()) {
+    std::nth_element(scales.begin(), scales.begin() + scales.size() / 2, scales.end());
+    prior.noise_scale = scales[scales.size() / 2];
+  }
   if (t - last > options_.max_rate_extrapolation_s) {
     // Far from the data: hold the extrapolated motion instead of following a noisy slope.
     prior.motion = prior.MotionAt(last + options_.max_rate_extrapolation_s);
@@ -182,31 +191,55 @@ OdometryCycle RadarOdometry::ComputeCycle(Timestamp t_end) {
       Regress(std::min(t_odo, accepted_.back().t + options_.max_rate_extrapolation_s), &predicted,
               &rate, &rms);
   bool accept = cycle.raw.ok();
-  if (accept && have_prediction) {
+  // A result departs from the regression by more than the jerk limits, a floor and a few sigmas.
+  const auto is_outlier = [&](const EgoMotion& m) {
     const auto& o = options_;
     const double dt = t_odo - accepted_.back().t;
     const Eigen::Vector3d change = 0.5 * dt * dt *
         Eigen::Vector3d(o.max_yaw_jerk_radps3, o.max_longitudinal_jerk_mps3, o.max_lateral_jerk_mps3);
-    const Eigen::Vector3d floor(options_.outlier_margin_radps, options_.outlier_margin_mps,
-                                options_.outlier_margin_mps);
+    const Eigen::Vector3d floor(o.outlier_margin_radps, o.outlier_margin_mps, o.outlier_margin_mps);
     const Eigen::Vector3d sigma =
-        (rms.cwiseProduct(rms) + cycle.raw.covariance.diagonal().cwiseMax(0.0)).cwiseSqrt();
-    const Eigen::Vector3d bound = change + floor + options_.outlier_sigmas * sigma;
-    const Eigen::Vector3d dev = (cycle.raw.motion - predicted).cwiseAbs();
-    const bool outlier = (dev.array() > bound.array()).any();
-    const bool long_prediction =
-        predicting_since_s_ >= 0.0 && t_odo.seconds - predicting_since_s_ > options_.max_prediction_s;
+        (rms.cwiseProduct(rms) + m.covariance.diagonal().cwiseMax(0.0)).cwiseSqrt();
+    const Eigen::Vector3d bound = change + floor + o.outlier_sigmas * sigma;
+    const Eigen::Vector3d dev = (m.motion - predicted).cwiseAbs();
+    return (dev.array() > bound.array()).any();
+  };
+  const bool long_prediction =
+      predicting_since_s_ >= 0.0 && t_odo.seconds - predicting_since_s_ > options_.max_prediction_s;
+  if (accept && have_prediction) {
+    const bool outlier = is_outlier(cycle.raw);
     if (outlier && !long_prediction) {
       accept = false;
       cycle.raw_rejected = true;
     }
-    if (outlier && long_prediction) accepted_.clear();  // Re-initialise on the new result.
+    if (outlier && long_prediction) {  // Re-initialise on the new result.
+      accepted_.clear();
+      noise_scales_.clear();
+    }
+  }
+  EgoMotion chosen = cycle.raw;
+  if (!accept && have_prediction && !long_prediction && options_.reselect_around_prediction) {
+    // Step 4a, re-selection: the detections that agree with the prediction.
+    std::vector<InlierRef> around_inliers;
+    EgoMotion around = EstimateEgoMotionAround(cycle.window, t_odo, *prior, predicted,
+                                               options_.ego_motion, &around_inliers);
+    if (around.ok() && around.num_inliers >= options_.min_reselected_inliers &&
+        around.num_sensors >= 2 && !is_outlier(around)) {
+      accept = true;
+      cycle.reselected = true;
+      chosen = around;
+      cycle.inliers = std::move(around_inliers);
+    }
   }
   if (accept) {
     cycle.status = OdometryStatus::kOk;
-    cycle.motion = cycle.raw.motion;
-    cycle.covariance = cycle.raw.covariance;
-    accepted_.push_back({t_odo, cycle.motion});
+    cycle.motion = chosen.motion;
+    cycle.covariance = chosen.covariance;
+    accepted_.push_back({t_odo, cycle.motion, chosen.noise_scale});
+    if (!chosen.noise_scale_limited && !cycle.reselected && chosen.noise_scale > 0.0) {
+      noise_scales_.push_back(chosen.noise_scale);
+      if (noise_scales_.size() > 100) noise_scales_.pop_front();  // 5 s at 20 Hz.
+    }
     while (static_cast<int>(accepted_.size()) > options_.regression_cycles) accepted_.pop_front();
     predicting_since_s_ = -1.0;
     return cycle;
@@ -230,24 +263,45 @@ void RunOverScans(RadarOdometry* odometry, const std::vector<RadarScan>& scans,
                   const std::function<void(const OdometryCycle&)>& on_cycle,
                   const std::function<void(const Status&)>& on_issue) {
   if (scans.empty()) return;
-  double t_min = scans.front().t.seconds, t_max = scans.front().t.seconds;
-  for (const auto& s : scans) {
-    if (!s.t.IsFinite()) continue;
-    t_min = std::min(t_min, s.t.seconds);
-    t_max = std::max(t_max, s.t.seconds);
+  // Cycles run on the vehicle clock: every scan's stamp plus its radar's time offset. The
+  // scans are handed over in that order (stable: equal times keep the input order).
+  std::vector<std::pair<double, size_t>> order;
+  order.reserve(scans.size());
+  for (size_t i = 0; i < scans.size(); ++i) {
+    double offset_s = 0.0;
+    for (const auto& sensor : odometry->sensors()) {
+      if (sensor.id == scans[i].sensor) offset_s = sensor.time_offset_s;
+    }
+    const double t = scans[i].t.seconds + offset_s;
+    order.push_back({std::isfinite(t) ? t : std::numeric_limits<double>::infinity(), i});
+  }
+  std::stable_sort(order.begin(), order.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  bool any_finite = false;
+  double t_min = 0.0, t_max = 0.0;
+  for (const auto& [t, i] : order) {
+    if (!std::isfinite(t)) continue;
+    t_min = any_finite ? std::min(t_min, t) : t;
+    t_max = any_finite ? std::max(t_max, t) : t;
+    any_finite = true;
   }
   const double dt = 1.0 / options.output_rate_hz;
   const double t_first = t_min + options.window_s;
   size_t next = 0;
-  for (int64_t k = 0;; ++k) {
+  for (int64_t k = 0; any_finite; ++k) {
     const double t_end = t_first + static_cast<double>(k) * dt;
     if (t_end > t_max + dt) break;
-    while (next < scans.size() && !(scans[next].t.seconds > t_end)) {
-      const Status s = odometry->AddScan(scans[next]);
+    while (next < order.size() && !(order[next].first > t_end)) {
+      const Status s = odometry->AddScan(scans[order[next].second]);
       if (!s.ok() && on_issue) on_issue(s);
       ++next;
     }
     on_cycle(odometry->ComputeCycle(Timestamp(t_end)));
+  }
+  // Scans never reached (non-finite times sort last) still go through the checks.
+  for (; next < order.size(); ++next) {
+    const Status s = odometry->AddScan(scans[order[next].second]);
+    if (!s.ok() && on_issue) on_issue(s);
   }
 }
 

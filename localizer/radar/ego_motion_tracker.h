@@ -45,6 +45,14 @@ struct RadarOdometryOptions {
   double outlier_margin_radps = 0.02;   // Floor of the yaw-rate bound (1.1 deg/s).
   double max_prediction_s = 3.0;     // After this long on predictions alone, the next result is
                                      // accepted as it is (re-initialisation), or the cycle fails.
+  // Addition to the paper's Step 4a: a rejected (or failed) window is solved once more on the
+  // detections around the prediction (EstimateEgoMotionAround); when at least
+  // min_reselected_inliers of them from two radars agree and the result passes the same
+  // outlier test, it is the cycle's result (status ok, `reselected`), else the prediction is.
+  // Without it a mover that fills the scene for longer than max_prediction_s (a crossing
+  // tractor-trailer) becomes the re-initialised motion.
+  bool reselect_around_prediction = true;
+  int min_reselected_inliers = 15;
   double max_rate_extrapolation_s = 0.5;  // Predictions extrapolate the regression line this far
                                           // past the last accepted result, then hold it: a
                                           // slope from 0.5 s of data is too noisy for longer.
@@ -58,6 +66,8 @@ struct OdometryCycle {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   EgoMotion raw;                     // Steps 1-3a as computed, before Step 4a.
   bool raw_rejected = false;         // Step 4a rejected a converged raw result.
+  bool reselected = false;           // The result is Step 4a's re-selection around the
+                                     // prediction (raw: the rejected window solution).
   int num_scans = 0;                 // Scans in the window.
   std::vector<ScanInput> window;     // The window's scans (valid until the next AddScan).
   std::vector<InlierRef> inliers;    // Detections of the window used by the ODR.
@@ -95,6 +105,7 @@ class RadarOdometry {
   struct Accepted {
     Timestamp t;
     Eigen::Vector3d motion;
+    double noise_scale = 0.0;  // Of the window (Step 2).
   };
   std::optional<MotionPrior> Prior(Timestamp t) const;
   // Regression (linear in time) over the accepted results, evaluated at t; also returns the
@@ -109,6 +120,7 @@ class RadarOdometry {
   RadarOdometryOptions options_;
   std::map<int, std::deque<RadarScan>> scans_;  // Per sensor id, the latest few.
   std::deque<Accepted> accepted_;
+  std::deque<double> noise_scales_;  // Of the last accepted cycles whose scale was not limited.
   double predicting_since_s_ = -1.0;  // T_odo of the first predicted cycle in a row, or -1.
   ScanCheckCounts counts_;
 };

@@ -127,7 +127,9 @@ void RefineDeltas(const Problem& p, const Eigen::Vector3d& x, std::vector<double
       const double hess = std::max(h * h * inv_sy2 + e * f * inv_sy2 + inv_st2, 0.1 * inv_st2);
       const double step = grad / hess;
       d -= step;
-      if (std::abs(step) < 1e-12 * (1.0 + std::abs(d))) break;
+      // Newton converges quadratically: after a step below 1e-7 rad the remaining error is of
+      // order 1e-14 rad.
+      if (std::abs(step) < 1e-7) break;
     }
     (*delta)[i] = d;
   }

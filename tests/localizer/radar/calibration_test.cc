@@ -2,7 +2,9 @@
 
 #include "localizer/radar/calibration.h"
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include <gtest/gtest.h>
 
@@ -117,6 +119,46 @@ TEST(Calibration, CalibratedOdometryBeatsNominalOnMisalignedRadars) {
   EXPECT_LT(error(cal.Apply(nominal)), 0.5 * error(nominal));
 }
 
+// The radars' stamps lag the reference by 80 ms: under acceleration (1 m/s^2, -0.25 rad/s^2)
+// the search finds the offset and the mountings come out as without it.
+TEST(Calibration, TimeOffsetAgainstTheReferenceIsRecoveredWithTheMountings) {
+  const auto nominal = testing::StandardCarRadars(6);
+  const auto truth = Perturbed(nominal);
+  const auto drive = CurvyDrive(nominal, truth, 0.5);
+  constexpr double kOffsetS = 0.08;  // True time = radar stamp + offset.
+  std::vector<CalibrationObservation> obs = Observe(drive);
+  for (auto& ob : obs) ob.t = ob.t - kOffsetS;
+  const auto reference = [&](Timestamp t) -> std::optional<Eigen::Vector3d> {
+    if (t.seconds < 0.0 || t.seconds > 4.0) return std::nullopt;
+    return drive.motion.MotionAt(t.seconds);
+  };
+  const TimeOffsetEstimate alone = EstimateTimeOffset(obs, truth, reference, CalibrationOptions{});
+  EXPECT_TRUE(alone.estimated);
+  EXPECT_NEAR(alone.time_offset_s, kOffsetS, 0.003);
+  EXPECT_LT(alone.rms_mps, alone.rms_at_zero_mps);
+
+  TimeOffsetEstimate offset;
+  const Calibration cal =
+      CalibrateOfflineAgainstReference(obs, nominal, reference, CalibrationOptions{}, &offset);
+  EXPECT_NEAR(offset.time_offset_s, kOffsetS, 0.003);
+  for (size_t j = 0; j < truth.size(); ++j) {
+    SCOPED_TRACE(j);
+    EXPECT_NEAR(cal.sensors[j].sensor.time_offset_s, kOffsetS, 0.003);
+    EXPECT_NEAR(cal.sensors[j].sensor.yaw_rad, truth[j].yaw_rad, 0.05 * kDeg);
+    EXPECT_NEAR(cal.sensors[j].sensor.alpha_doppler, truth[j].alpha_doppler, 0.003);
+  }
+  // Without the search (max_time_offset_s = 0) the lag drags the mountings.
+  CalibrationOptions no_search;
+  no_search.max_time_offset_s = 0.0;
+  const Calibration lagged = CalibrateOfflineAgainstReference(obs, nominal, reference, no_search);
+  double worst = 0.0;
+  for (size_t j = 0; j < truth.size(); ++j) {
+    EXPECT_EQ(lagged.sensors[j].sensor.time_offset_s, 0.0);
+    worst = std::max(worst, std::abs(lagged.sensors[j].sensor.yaw_rad - truth[j].yaw_rad));
+  }
+  EXPECT_GT(worst, 0.1 * kDeg);
+}
+
 TEST(Calibration, JsonRoundTripAndErrorsNameTheField) {
   Calibration cal;
   cal.reference = "truth";
@@ -126,6 +168,7 @@ TEST(Calibration, JsonRoundTripAndErrorsNameTheField) {
   c.sensor.y_m = 0.87;
   c.sensor.yaw_rad = 1.484;
   c.sensor.alpha_doppler = 1.01;
+  c.sensor.time_offset_s = -0.11;
   c.position_estimated = true;
   c.num_detections = 123;
   cal.sensors.push_back(c);
@@ -136,6 +179,7 @@ TEST(Calibration, JsonRoundTripAndErrorsNameTheField) {
   EXPECT_EQ(back->sensors[0].sensor.id, SensorId(4));
   EXPECT_DOUBLE_EQ(back->sensors[0].sensor.yaw_rad, 1.484);
   EXPECT_DOUBLE_EQ(back->sensors[0].sensor.alpha_doppler, 1.01);
+  EXPECT_DOUBLE_EQ(back->sensors[0].sensor.time_offset_s, -0.11);
   EXPECT_TRUE(back->sensors[0].position_estimated);
   EXPECT_FALSE(back->sensors[0].alpha_azimuth_estimated);
 
@@ -148,6 +192,10 @@ TEST(Calibration, JsonRoundTripAndErrorsNameTheField) {
   EXPECT_NE(broken.status().message().find("line 1"), std::string::npos) << broken.status().message();
   auto wrong_format = CalibrationFromJsonText(R"({"format": "x", "sensors": []})");
   EXPECT_FALSE(wrong_format.ok());
+  auto bad_offset = CalibrationFromJsonText(
+      R"({"format": "rl-radar-calibration/1", "sensors": [{"id": 1, "x": 1, "y": 0, "yaw": 0, "time_offset_s": 50}]})");
+  ASSERT_FALSE(bad_offset.ok());
+  EXPECT_NE(bad_offset.status().message().find("time_offset_s"), std::string::npos);
 }
 
 TEST(Calibration, OptionsValidate) {

@@ -166,14 +166,91 @@ TEST(EgoMotion, PredictsThroughWindowsDominatedByAMover) {
     }
   }
   const auto cycles = RunOdometry(drive, RadarOdometryOptions{}, sensors);
-  int predicted = 0;
+  int replaced = 0;  // Predicted, or re-selected around the prediction (the raw result is off).
   for (const auto& c : cycles) {
     EXPECT_NE(c.status, OdometryStatus::kFailed) << "t=" << c.t_s;
     EXPECT_NEAR(c.motion[1], c.truth[1], 0.3) << "t=" << c.t_s;
     EXPECT_NEAR(c.motion[0], c.truth[0], 0.05) << "t=" << c.t_s;
-    if (c.status == OdometryStatus::kPredicted) ++predicted;
+    const bool raw_off = c.raw.ok() && std::abs(c.raw.motion[1] - c.truth[1]) > 0.3;
+    if (c.status == OdometryStatus::kPredicted || raw_off) ++replaced;
   }
-  EXPECT_GT(predicted, 0);
+  EXPECT_GT(replaced, 0);
+}
+
+// A stopped truck with a trailer crossing in front for 6 s (longer than max_prediction_s) with
+// 85 % of all detections: the output stays at standstill (no re-initialisation on the trailer).
+TEST(EgoMotion, LongCrossingAtStandstillDoesNotDiverge) {
+  const auto sensors = StandardCarRadars(4);
+  SceneMotion motion;
+  motion.motion0.setZero();  // Standing still.
+  motion.rate.setZero();
+  RadarSceneOptions scene;
+  auto drive = MakeSyntheticDrive(sensors, sensors, motion, scene, 0.0, 10.0);
+  for (auto& s : drive.scans) {
+    if (s.t.seconds < 2.0 || s.t.seconds > 8.0) continue;
+    const auto* sensor = &sensors[0];
+    for (const auto& r : sensors) {
+      if (r.id == s.sensor) sensor = &r;
+    }
+    for (size_t i = 0; i < s.detections.size(); ++i) {
+      if (i % 20 < 3) continue;  // 85 % on the trailer, moving with (0, 3) m/s.
+      s.detections[i].doppler_mps += 3.0 * std::sin(sensor->yaw_rad + s.detections[i].azimuth_rad);
+      s.detections[i].label = RadarDetection::Label::kMoving;
+    }
+  }
+  RadarOdometryOptions options;
+  RadarOdometry odometry(sensors, options);
+  int cycles = 0;
+  RunOverScans(&odometry, drive.scans, options, [&](const OdometryCycle& c) {
+    ++cycles;
+    EXPECT_NE(c.status, OdometryStatus::kFailed) << "t=" << c.t.seconds;
+    EXPECT_LT(std::abs(c.motion[1]), 0.05) << "t=" << c.t.seconds;
+    EXPECT_LT(std::abs(c.motion[2]), 0.05) << "t=" << c.t.seconds;
+    EXPECT_LT(std::abs(c.motion[0]), 0.02) << "t=" << c.t.seconds;
+  }, nullptr);
+  EXPECT_GT(cycles, 180);
+}
+
+// Step 4a's re-selection: on a window whose majority is a trailer, the band around the
+// prediction (standstill) keeps the static minority and measures the standstill.
+TEST(EgoMotion, ReselectionAroundThePredictionKeepsTheStaticMinority) {
+  const auto sensors = StandardCarRadars(4);
+  SceneMotion motion;
+  motion.motion0.setZero();
+  motion.rate.setZero();
+  RadarSceneOptions scene;
+  std::vector<RadarScan> scans;
+  for (size_t j = 0; j < sensors.size(); ++j) {
+    RadarScan scan = testing::MakeScan(sensors[j], 5.0 - 0.01 * j, motion, scene, 7 + j);
+    for (size_t i = 0; i < scan.detections.size(); ++i) {
+      if (i % 20 < 3) continue;  // 85 % on a trailer moving with (0.5, 3) m/s.
+      const double theta = sensors[j].yaw_rad + scan.detections[i].azimuth_rad;
+      scan.detections[i].doppler_mps += 0.5 * std::cos(theta) + 3.0 * std::sin(theta);
+      scan.detections[i].label = RadarDetection::Label::kMoving;
+    }
+    scans.push_back(std::move(scan));
+  }
+  std::vector<ScanInput> window;
+  for (size_t j = 0; j < sensors.size(); ++j) window.push_back({&sensors[j], &scans[j]});
+  MotionPrior prior;
+  prior.t_ref = Timestamp(4.95);
+  prior.noise_scale = 1.0;
+  std::vector<InlierRef> inliers;
+  const EgoMotion around = EstimateEgoMotionAround(window, Timestamp(4.95), prior,
+                                                   Eigen::Vector3d::Zero(), EgoMotionOptions{},
+                                                   &inliers);
+  ASSERT_TRUE(around.ok()) << TerminationName(around.termination);
+  EXPECT_GE(around.num_inliers, 15);
+  EXPECT_GE(around.num_sensors, 2);
+  EXPECT_LT(std::abs(around.motion[1]), 0.03);
+  EXPECT_LT(std::abs(around.motion[2]), 0.03);
+  EXPECT_LT(std::abs(around.motion[0]), 0.01);
+  int static_inliers = 0;
+  for (const auto& ref : inliers) {
+    const auto& d = scans[ref.scan_index].detections[ref.detection_index];
+    static_inliers += d.label == RadarDetection::Label::kStatic ? 1 : 0;
+  }
+  EXPECT_GT(static_inliers, 0.8 * inliers.size());
 }
 
 TEST(EgoMotion, BadInputIsReportedAndSkipped) {
@@ -212,6 +289,35 @@ TEST(EgoMotion, BadInputIsReportedAndSkipped) {
   // No scans at all: a failed cycle, no crash.
   const OdometryCycle none = odometry.ComputeCycle(Timestamp(10.0));
   EXPECT_EQ(none.num_scans, 0);
+}
+
+// A radar time offset (Step 3b) moves the scans onto the vehicle clock: stamps 60 ms late with
+// the offset -0.06 s give the motion of the true times, without it the lag shows under
+// acceleration.
+TEST(EgoMotion, SensorTimeOffsetPutsScansOnTheVehicleClock) {
+  const auto sensors = StandardCarRadars(4);
+  SceneMotion motion;
+  motion.motion0 = Eigen::Vector3d(0.1, 10.0, 0.1);
+  motion.rate = Eigen::Vector3d(0.0, 3.0, 0.0);
+  RadarSceneOptions scene;
+  auto drive = MakeSyntheticDrive(sensors, sensors, motion, scene, 0.0, 3.0);
+  for (auto& scan : drive.scans) scan.t = scan.t + 0.06;  // Late stamps.
+  auto corrected = sensors;
+  for (auto& s : corrected) s.time_offset_s = -0.06;
+  auto vx_error = [&](const std::vector<RadarSensor>& models) {
+    RadarOdometryOptions options;
+    RadarOdometry odometry(models, options);
+    std::vector<double> errors;
+    RunOverScans(&odometry, drive.scans, options, [&](const OdometryCycle& c) {
+      if (c.status == OdometryStatus::kOk && c.t.seconds > 0.5) {
+        errors.push_back(c.motion[1] - motion.MotionAt(c.t.seconds)[1]);
+      }
+    }, nullptr);
+    EXPECT_GT(errors.size(), 30u);
+    return Median(errors);
+  };
+  EXPECT_NEAR(vx_error(corrected), 0.0, 0.02);
+  EXPECT_NEAR(vx_error(sensors), -3.0 * 0.06, 0.03);  // The motion 60 ms earlier.
 }
 
 TEST(EgoMotion, EmptyWindowFailsWithoutHistory) {
