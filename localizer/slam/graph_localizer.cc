@@ -23,7 +23,8 @@ Status GraphLocalizerOptions::Validate() const {
                    gnss_min_sigma_m, map_search_radius_m, map_consistency_chi2, initial_pose_sigma_m,
                    initial_pose_sigma_yaw_rad, init_gnss_window_s, init_landmark_window_s,
                    divergence_distance_m, identified_outlier_distance_m, new_landmark_min_chi2,
-                   map_support_window_s, map_support_chi2, map_support_ratio, local_search_radius_m, local_grid_cell_m, init_map_window_s, init_map_min_radius_m,
+                   map_support_window_s, map_support_chi2, map_support_ratio, local_search_radius_m,
+                   local_grid_cell_m, init_map_window_s, init_map_min_radius_m,
                    init_map_max_sigma_m, map_alignment.yaw_step_rad, map_alignment.bin_m,
                    map_alignment.max_range_m, map_alignment.inlier_distance_m, map_alignment.ambiguity_ratio}) {
     if (!(v > 0.0) || !std::isfinite(v)) {
@@ -34,7 +35,8 @@ Status GraphLocalizerOptions::Validate() const {
     return InvalidArgumentError("graph localizer: range-dependent sigmas must be >= 0");
   }
   if (min_observations_for_map < 1 || confirm_observations < 1 || init_gnss_min_fixes < 2 ||
-      divergence_consecutive < 1 || map_support_min_landmarks < 1 ||
+      divergence_consecutive < 1 || map_support_min_landmarks < 1 || map_alignment.min_inliers < 2 ||
+      map_alignment.refine_peaks < 1 ||
       divergence_consecutive_with_map_support < divergence_consecutive) {
     return InvalidArgumentError(
         "graph localizer: counts must be >= 1 (init_gnss_min_fixes >= 2, divergence_consecutive_with_map_support >= "
