@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
 #include <Eigen/LU>
 #include <gtest/gtest.h>
@@ -62,6 +63,80 @@ TEST(Features, FindsPolesAndWallsInASyntheticWindow) {
     EXPECT_EQ(walls_found, 2);
     EXPECT_EQ(x.num_point_features + x.num_line_features, static_cast<int>(x.features.size()));
   }
+}
+
+// A window with RCS and scans: a wall (+5 dBsm, most of the points, so the window median),
+// a pole (0 dBsm), a weak scatterer cluster (-20 dBsm), a car-like strong cluster (+12 dBsm), a
+// pole seen in one scan only and a pole beyond max_range_m.
+TEST(Features, RcsScanAndRangeTestsRejectNonLandmarkClusters) {
+  struct Blob {
+    Eigen::Vector2d center;
+    double rcs_dbsm;
+    int num_scans;
+    const char* expected;
+  };
+  const std::vector<Blob> blobs = {{{8.0, 4.0}, 0.0, 6, "accepted"},
+                                   {{14.0, -5.0}, -20.0, 6, "weak"},
+                                   {{-6.0, -5.0}, 12.0, 6, "strong"},
+                                   {{20.0, 4.0}, 0.0, 1, "few_scans"},
+                                   {{45.0, 4.0}, 0.0, 6, "too_far"}};
+  for (uint32_t seed : {1u, 2u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937 rng(seed);
+    std::vector<Eigen::Vector2d> points;
+    PointAttributes attr;
+    auto add = [&](const std::vector<Eigen::Vector2d>& more, double rcs, int num_scans, int first_scan) {
+      for (size_t k = 0; k < more.size(); ++k) {
+        points.push_back(more[k]);
+        attr.rcs_dbsm.push_back(rcs);
+        attr.scan_id.push_back(first_scan + static_cast<int>(k) % num_scans);
+        attr.sensor_id.push_back(1);
+      }
+    };
+    add(NoisySegment({-20.0, 12.0}, {30.0, 12.0}, 0.08, 400, &rng), 5.0, 8, 0);
+    for (const Blob& b : blobs) add(GaussianBlob(b.center, 0.1, 16, &rng), b.rcs_dbsm, b.num_scans, 0);
+    const std::vector<double> sigma(points.size(), 0.15);
+    FeatureOptions options;
+    options.keep_candidates = true;
+    const FeatureExtraction x = ExtractFeatures(points, sigma, options, &attr);
+    for (const Blob& b : blobs) {
+      bool point_feature = false;
+      for (const auto& f : x.features) {
+        point_feature |= f.kind == ObservationKind::kPoint && (f.position_in_vehicle - b.center).norm() < 0.3;
+      }
+      EXPECT_EQ(point_feature, std::string(b.expected) == "accepted") << b.expected;
+      // The largest examined cluster at the blob carries the expected outcome.
+      const ClusterCandidate* best = nullptr;
+      for (const ClusterCandidate& c : x.candidates) {
+        Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+        for (int i : c.members) mean += points[i];
+        mean /= c.members.size();
+        if ((mean - b.center).norm() < 0.3 && (best == nullptr || c.members.size() > best->members.size())) best = &c;
+      }
+      ASSERT_NE(best, nullptr) << b.expected;
+      EXPECT_STREQ(OutcomeName(best->outcome), b.expected);
+    }
+    // The wall is a line feature (its RCS is the window median).
+    int walls = 0;
+    for (const auto& f : x.features) {
+      if (f.kind == ObservationKind::kLine && std::abs(0.5 * (f.segment_in_vehicle.a.y() + f.segment_in_vehicle.b.y()) - 12.0) < 0.3) ++walls;
+    }
+    EXPECT_GE(walls, 1);
+  }
+}
+
+TEST(Features, OptionsRejectInvertedRcsBounds) {
+  FeatureOptions options;
+  options.points.min_rcs_db = 3.0;
+  options.points.max_rcs_db = 1.0;
+  EXPECT_FALSE(options.Validate().ok());
+  options = FeatureOptions{};
+  options.max_line_rcs_db = -10.0;
+  EXPECT_FALSE(options.Validate().ok());
+  options = FeatureOptions{};
+  options.points.min_scans = 0;
+  EXPECT_FALSE(options.Validate().ok());
+  EXPECT_TRUE(FeatureOptions{}.Validate().ok());
 }
 
 TEST(Features, RecordCarriesKindGeometrySigmaAndCount) {
