@@ -235,7 +235,7 @@ OdometryCycle RadarOdometry::ComputeCycle(Timestamp t_end) {
     cycle.status = OdometryStatus::kOk;
     cycle.motion = chosen.motion;
     cycle.covariance = chosen.covariance;
-    accepted_.push_back({t_odo, cycle.motion, chosen.noise_scale});
+    accepted_.push_back({t_odo, cycle.motion});
     if (!chosen.noise_scale_limited && !cycle.reselected && chosen.noise_scale > 0.0) {
       noise_scales_.push_back(chosen.noise_scale);
       if (noise_scales_.size() > 100) noise_scales_.pop_front();  // 5 s at 20 Hz.

@@ -105,7 +105,6 @@ class RadarOdometry {
   struct Accepted {
     Timestamp t;
     Eigen::Vector3d motion;
-    double noise_scale = 0.0;  // Of the window (Step 2).
   };
   std::optional<MotionPrior> Prior(Timestamp t) const;
   // Regression (linear in time) over the accepted results, evaluated at t; also returns the
