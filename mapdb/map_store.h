@@ -188,11 +188,14 @@ struct MapStoreOptions {
   int page_size_bytes = 8192;
   // SQLite page cache of the write connection, MiB (bulk imports like more).
   int cache_size_mib = 64;
-  // Page cache and memory-mapped window of each read connection, MiB. Their sum times
-  // max_read_connections bounds what reads add to the process's memory (mapped pages are
-  // shared between connections).
-  int read_cache_size_mib = 16;
-  int read_mmap_size_mib = 64;
+  // Page caches and memory-mapped windows of all read connections together, MiB, shared out
+  // evenly (at least 256 KiB of cache each). Their sum bounds what reads add to the process's
+  // memory: every connection maps the file on its own, and a mapped page counts in the resident
+  // set of each mapping that touched it. Serving random tiles of a 2 GB map with 16 connections
+  // of 16 MiB cache + 64 MiB window each took mapserver to 649 MiB (mapdb/README.md, "Figures").
+  // A tile is a few adjacent pages (schema version 4), so small caches cost little.
+  int read_cache_total_mib = 64;
+  int read_mmap_total_mib = 64;
 };
 
 // Opens a map store by location: "sqlite:PATH" or a plain PATH (SQLite). The only

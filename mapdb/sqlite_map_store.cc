@@ -51,7 +51,8 @@ StatusOr<std::unique_ptr<SqliteMapStore>> SqliteMapStore::Open(const std::string
   if (options.max_read_connections < 1) {
     return InvalidArgumentError("max_read_connections must be >= 1");
   }
-  if (options.cache_size_mib < 1 || options.read_cache_size_mib < 1 || options.read_mmap_size_mib < 0) {
+  if (options.cache_size_mib < 1 || options.read_cache_total_mib < 1 ||
+      options.read_mmap_total_mib < 0) {
     return InvalidArgumentError("cache sizes must be >= 1 MiB (mmap >= 0)");
   }
   const int page = options.page_size_bytes;
@@ -111,10 +112,11 @@ StatusOr<std::unique_ptr<SqliteMapStore::Reader>> SqliteMapStore::OpenReader() c
   auto reader = std::make_unique<Reader>();
   RL_ASSIGN_OR_RETURN(reader->connection,
                       Connection::Open(path_, /*read_only=*/true, /*create=*/false));
-  RL_RETURN_IF_ERROR(reader->connection->Exec(
-      "PRAGMA cache_size = -" + std::to_string(options_.read_cache_size_mib * 1024)));
-  RL_RETURN_IF_ERROR(reader->connection->Exec(
-      "PRAGMA mmap_size = " + std::to_string(int64_t{options_.read_mmap_size_mib} << 20)));
+  const int64_t n = options_.max_read_connections;
+  const int64_t cache_kib = std::max<int64_t>(256, int64_t{options_.read_cache_total_mib} * 1024 / n);
+  const int64_t mmap_bytes = (int64_t{options_.read_mmap_total_mib} << 20) / n;
+  RL_RETURN_IF_ERROR(reader->connection->Exec("PRAGMA cache_size = -" + std::to_string(cache_kib)));
+  RL_RETURN_IF_ERROR(reader->connection->Exec("PRAGMA mmap_size = " + std::to_string(mmap_bytes)));
   return reader;
 }
 

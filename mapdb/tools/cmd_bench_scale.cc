@@ -153,7 +153,11 @@ StatusOr<Row> RunOne(int64_t n, const std::string& dir, int64_t queries, double 
   row.bytes = FileSize(path) + FileSize(path + "-wal");
   MapStoreOptions ro;
   ro.read_only = true;
-  // The library's default page cache and mmap window (what mapserver runs with).
+  // One reader with a 16 MiB page cache and a 64 MiB mmap window (the figures in
+  // mapdb/README.md were measured with these).
+  ro.max_read_connections = 1;
+  ro.read_cache_total_mib = 16;
+  ro.read_mmap_total_mib = 64;
   RL_ASSIGN_OR_RETURN(std::unique_ptr<MapStore> store, OpenMapStore(path, ro));
   RL_ASSIGN_OR_RETURN(const MapInfo info, store->GetMapInfo());
   row.tiles = info.tile_count;

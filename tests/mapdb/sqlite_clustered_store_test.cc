@@ -200,6 +200,31 @@ TEST(ClusteredStore, IdsStayUniqueAndIncreasingAcrossRolledBackBatches) {
   EXPECT_EQ(store->GetLandmarkBySourceId("b").value().id, LandmarkId(3));
 }
 
+TEST(ClusteredStore, NewFilesTakeThePageSizeAndBadMemoryOptionsAreRefused) {
+  std::string path;
+  MapStoreOptions options;
+  options.page_size_bytes = 16384;
+  MakeTempStore(&path, options).reset();
+  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'PRAGMA page_size'"), "16384\n");
+  options.page_size_bytes = 4096;  // An existing file keeps its page size.
+  EXPECT_TRUE(OpenMapStore(path, options).ok());
+  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'PRAGMA page_size'"), "16384\n");
+  MapStoreOptions bad;
+  bad.page_size_bytes = 5000;
+  EXPECT_EQ(OpenMapStore(path, bad).status().code(), Status::Code::kInvalidArgument);
+  bad = MapStoreOptions{};
+  bad.read_cache_total_mib = 0;
+  EXPECT_EQ(OpenMapStore(path, bad).status().code(), Status::Code::kInvalidArgument);
+  bad = MapStoreOptions{};
+  bad.read_mmap_total_mib = -1;
+  EXPECT_EQ(OpenMapStore(path, bad).status().code(), Status::Code::kInvalidArgument);
+  // Many small readers still read (at least 256 KiB of page cache each).
+  MapStoreOptions many;
+  many.read_only = true;
+  many.max_read_connections = 64;
+  EXPECT_EQ(OpenMapStore(path, many).value()->GetRevision().value(), Revision(0));
+}
+
 // The comparable content of a tile and of its changes since a revision.
 std::string TileText(const Tile& t) {
   proto::v1::Tile pb;
