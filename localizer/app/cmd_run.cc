@@ -190,6 +190,7 @@ int RunRunCommand(int argc, const char* const* argv) {
     while (it < inputs->twists.size() && inputs->twists[it].t.seconds <= t) (*localizer)->AddTwist(inputs->twists[it++]);
     while (ig < inputs->gnss.size() && inputs->gnss[ig].t.seconds <= t) (*localizer)->AddGnss(inputs->gnss[ig++]);
     while (ib < inputs->batches.size() && inputs->batches[ib].t.seconds <= t) {
+      if (fleet) fleet->AddObservations(inputs->batches[ib]);
       (*localizer)->AddObservations(inputs->batches[ib++]);
     }
     const auto w0 = std::chrono::steady_clock::now();

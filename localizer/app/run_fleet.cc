@@ -58,6 +58,13 @@ void FleetLink::Enqueue(std::vector<proto::v1::ObservationBatch> batches, std::o
   }
 }
 
+void FleetLink::AddObservations(const slam::ObservationBatch& batch) {
+  if (!reporter_) return;
+  for (const slam::Observation& o : batch.observations) {
+    if (o.kind == ObservationKind::kPoint) pending_detections_in_vehicle_.push_back(o.p0_in_vehicle);
+  }
+}
+
 void FleetLink::OnCycle(double t_s, const std::optional<slam::GraphLocalizer::Output>& out,
                         slam::GraphLocalizer& localizer, std::ostream& progress) {
   if (out) map_->UpdatePose(t_s, out->pose.T_map_vehicle);
@@ -69,6 +76,9 @@ void FleetLink::OnCycle(double t_s, const std::optional<slam::GraphLocalizer::Ou
   }
   if (!reporter_) return;
   if (out && out->from_graph) reporter_->AddPose(t_s, out->pose.T_map_vehicle, out->pose.covariance);
+  // Detections of the last cycle (at most one period old) placed with the pose at t_s.
+  if (out) reporter_->AddDetections(out->pose.T_map_vehicle, pending_detections_in_vehicle_);
+  pending_detections_in_vehicle_.clear();
   if (!reporter_->Due(t_s)) return;  // Landmarks() copies every state: only when a batch is due.
   auto due = reporter_->Collect(t_s, localizer.Landmarks(), map_->MapRevision(), /*final=*/false);
   if (!due.empty()) Enqueue(std::move(due), progress);

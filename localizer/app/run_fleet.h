@@ -51,6 +51,9 @@ class FleetLink {
   // batches that are due. Never waits for the network.
   void OnCycle(double t_s, const std::optional<slam::GraphLocalizer::Output>& out,
                slam::GraphLocalizer& localizer, std::ostream& progress);
+  // The observations handed to the localizer since the last cycle (their point detections
+  // tell the reporter which map landmarks were seen).
+  void AddObservations(const slam::ObservationBatch& batch);
   // End of the drive: the last batch, then a bounded wait for the queue to drain. Prints the
   // upload counts.
   void Finish(double t_s, const slam::GraphLocalizer& localizer, std::ostream& progress);
@@ -66,6 +69,7 @@ class FleetLink {
   std::unique_ptr<HttpRunMap> map_;
   std::unique_ptr<ObservationReporter> reporter_;
   std::unique_ptr<client::ObservationUploader> uploader_;
+  std::vector<Eigen::Vector2d> pending_detections_in_vehicle_;
   int64_t enqueue_failures_ = 0;
   int64_t map_updates_ = 0;
   bool flushed_ = false;

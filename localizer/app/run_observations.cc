@@ -278,6 +278,11 @@ bool ObservationReporter::AddCandidate(const slam::LandmarkState& s, proto::v1::
   return true;
 }
 
+void ObservationReporter::AddDetections(const SE2& T_map_vehicle,
+                                        const std::vector<Eigen::Vector2d>& points_in_vehicle) {
+  for (const Eigen::Vector2d& p : points_in_vehicle) MarkSeenNear(T_map_vehicle * p);
+}
+
 void ObservationReporter::MarkSeenNear(const Eigen::Vector2d& p_m) {
   if (!p_m.allFinite()) return;
   const double r = options_.seen_radius_m;

@@ -8,7 +8,7 @@
 //   - candidates: a confirmed landmark state of a known class that matched no map landmark;
 //   - negative evidence: a point map landmark (pole, tree, corner) that was in the field of view
 //     and range of a sensor at some pose, not occluded by a map wall, fence or guard rail, and
-//     that no landmark state was associated to or lies near (seen_radius_m).
+//     that no landmark state was associated to and no detection or state lies near (seen_radius_m).
 // Each landmark state is reported once, when it has not been seen for settle_s (its estimate has
 // left the sliding window) or at the end of the drive. Negative evidence is reported per pass
 // (a run of poses with the landmark in view) once the pass ended settle_s ago.
@@ -99,6 +99,9 @@ class ObservationReporter {
   void SetMap(const std::vector<LocalMapLandmark>& map);
   // A pose of the drive (drive time t_s, frame m, covariance east/north/yaw).
   void AddPose(double t_s, const SE2& T_map_vehicle, const Eigen::Matrix3d& covariance);
+  // Point detections of any sensor (vehicle frame) at a pose: a map landmark with a detection
+  // within seen_radius_m was seen, whether or not the localizer associated it.
+  void AddDetections(const SE2& T_map_vehicle, const std::vector<Eigen::Vector2d>& points_in_vehicle);
   // The batches due at drive time t_s given the localizer's landmark states now; with final,
   // everything not yet reported. map_revision is the map's revision the vehicle holds.
   bool Due(double t_s) const { return have_window_start_ && t_s - window_start_s_ >= options_.batch_interval_s; }
@@ -134,7 +137,7 @@ class ObservationReporter {
   std::map<std::pair<int64_t, int64_t>, Cell> grid_;
   std::map<int, Pass> passes_;           // Map landmark index -> its pass in progress.
   std::set<std::string> associated_map_ids_;  // Map landmarks some state was associated to.
-  std::set<int> seen_near_state_;        // Map landmark indices with a state within seen_radius_m.
+  std::set<int> seen_near_state_;        // Map landmark indices with a detection or state near.
   std::set<slam::LandmarkStateId> reported_;
 
   double last_view_t_s_ = -1e300;

@@ -153,6 +153,18 @@ TEST_F(ObservationReporterTest, UnassociatedStateNextToTheLandmarkCountsAsDetect
   EXPECT_EQ(b[0].candidates_size(), 0);
 }
 
+TEST_F(ObservationReporterTest, RawDetectionNextToTheLandmarkCountsAsDetection) {
+  ObservationReporter r(options_, *projection_, Lidar(), nullptr);
+  r.SetMap({Point("11", LandmarkClass::kPole, 20.0, 8.0), Point("12", LandmarkClass::kPole, 20.0, -8.0)});
+  Drive(&r);
+  // Seen once from (8, 0), never confirmed as a state: pole 11 is there.
+  r.AddDetections(SE2(8.0, 0.0, 0.0), {{12.3, 7.8}});
+  const auto b = r.Collect(10.0, {}, 1, /*final=*/true);
+  ASSERT_EQ(b.size(), 1u);
+  ASSERT_EQ(b[0].negative_size(), 1);
+  EXPECT_EQ(b[0].negative(0).landmark_id(), 12);
+}
+
 TEST_F(ObservationReporterTest, UncertainPosesGiveNoNegativeEvidence) {
   ObservationReporter r(options_, *projection_, Lidar(), nullptr);
   r.SetMap({Point("11", LandmarkClass::kPole, 20.0, 8.0)});
