@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <iterator>
 #include <string>
@@ -72,19 +73,20 @@ Neighbourhoods RangeQueries(const std::vector<Eigen::Vector2d>& points, double r
 
   // Points grouped by cell.
   const double cell_m = 0.5 * radius_m;
-  std::vector<std::pair<std::pair<int64_t, int64_t>, int>> by_cell(n);
+  // Cell key: (x cell, y cell) packed into one integer (cells of +-2^31 * 0.5 m).
+  std::vector<std::pair<int64_t, int>> by_cell(n);
   for (int i = 0; i < n; ++i) {
-    by_cell[i] = {{static_cast<int64_t>(std::floor(points[i].x() / cell_m)),
-                   static_cast<int64_t>(std::floor(points[i].y() / cell_m))},
-                  i};
+    const int64_t cx = static_cast<int64_t>(std::floor(points[i].x() / cell_m));
+    const int64_t cy = static_cast<int64_t>(std::floor(points[i].y() / cell_m));
+    by_cell[i] = {static_cast<int64_t>(static_cast<uint64_t>(cx) << 32) ^ (cy & 0xffffffff), i};
   }
   std::sort(by_cell.begin(), by_cell.end());
 
   Neighbourhoods nb;
   nb.begin.assign(n, 0);
   nb.end.assign(n, 0);
-  nb.index.reserve(32 * static_cast<size_t>(n));
-  nb.distance2_m2.reserve(32 * static_cast<size_t>(n));
+  nb.index.reserve(64 * static_cast<size_t>(n));
+  nb.distance2_m2.reserve(64 * static_cast<size_t>(n));
   const double radius2 = radius_m * radius_m;
   // The box is grown a little beyond radius_m so that rounding in the tree's box test cannot
   // lose a point at exactly radius_m; the exact test below decides.
@@ -115,18 +117,25 @@ Neighbourhoods RangeQueries(const std::vector<Eigen::Vector2d>& points, double r
     for (size_t m = g; m < g_end; ++m) {
       const int i = by_cell[m].second;
       const double px = points[i].x(), py = points[i].y();
-      nb.begin[i] = static_cast<int>(nb.index.size());
+      // Branch-free filter: every candidate is written, the end advances only for neighbours.
+      size_t used = nb.index.size();
+      nb.begin[i] = static_cast<int>(used);
+      nb.index.resize(used + candidates.size());
+      nb.distance2_m2.resize(used + candidates.size());
+      int* index_out = nb.index.data();
+      double* distance_out = nb.distance2_m2.data();
       for (size_t k = 0; k < candidates.size(); ++k) {
         // The same expression as (points[j] - points[i]).squaredNorm(), so that distances are
         // bit-identical to a direct computation.
         const double dx = cx[k] - px, dy = cy[k] - py;
         const double d2 = dx * dx + dy * dy;
-        if (d2 <= radius2) {
-          nb.index.push_back(candidates[k]);
-          nb.distance2_m2.push_back(d2);
-        }
+        index_out[used] = candidates[k];
+        distance_out[used] = d2;
+        used += d2 <= radius2 ? 1 : 0;
       }
-      nb.end[i] = static_cast<int>(nb.index.size());
+      nb.index.resize(used);
+      nb.distance2_m2.resize(used);
+      nb.end[i] = static_cast<int>(used);
     }
     g = g_end;
   }
