@@ -105,7 +105,9 @@ Status ApplyCalibration(const std::string& path, DriveInfo* info, radar::Aggrega
 // field names of the options structs (localizer/radar/features.h). Unknown keys are errors.
 Status ApplyFeatureConfig(const std::string& path, radar::FeatureOptions* o) {
   RL_ASSIGN_OR_RETURN(const std::string text, io::ReadTextFile(path));
-  RL_ASSIGN_OR_RETURN(const json::Value doc, json::Parse(text));
+  StatusOr<json::Value> parsed = json::Parse(text);
+  if (!parsed.ok()) return parsed.status().WithContext(path);
+  const json::Value& doc = *parsed;
   if (!doc.is_object()) return InvalidArgumentError(path + ": not a JSON object");
   struct Field {
     const char* section;
