@@ -84,6 +84,7 @@ json::Value SummaryToJson(const slam::GraphLocalizerSummary& s) {
   v["solver_iterations"] = s.solver_iterations;
   v["marginalised_poses"] = s.marginalised_poses;
   v["reinitialisations"] = s.reinitialisations;
+  v["gnss_far_fixes_map_supported"] = s.gnss_far_fixes_map_supported;
   v["observations"] = s.observations;
   v["observations_associated"] = s.observations_associated;
   v["observations_new_landmark"] = s.observations_new_landmark;
