@@ -48,6 +48,10 @@ class SqliteMapStore final : public MapStore {
   StatusOr<std::vector<RevisionInfo>> GetRevisionsSince(Revision since,
                                                         size_t max_revisions) const override;
 
+  // A batch of at least this many new landmarks written into an empty store is a bulk load:
+  // its secondary indexes are built after the rows (sqlite_map_store_write.cc).
+  static constexpr size_t kBulkLoadMinLandmarks = 1000;
+
   StatusOr<EditResult> Apply(const EditBatch& batch) override;
   int SchemaVersion() const override { return schema_version_; }
 

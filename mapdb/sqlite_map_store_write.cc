@@ -142,6 +142,28 @@ std::string SerializeOld(const Landmark& old) {
   return pb.SerializeAsString();
 }
 
+// The secondary indexes that a bulk load rebuilds: every index of `landmarks` and `change_log`
+// except the primary keys. Returns their CREATE statements (as stored in sqlite_master, so the
+// rebuilt ones are the migrations' own) after dropping them.
+StatusOr<std::vector<std::string>> DropBulkLoadIndexes(Connection* c) {
+  RL_ASSIGN_OR_RETURN(Statement * s,
+                      c->Prepare("SELECT name, sql FROM sqlite_master WHERE type = 'index' AND"
+                                 " tbl_name IN ('landmarks', 'change_log') AND sql IS NOT NULL"
+                                 " ORDER BY name"));
+  std::vector<std::string> names, sql;
+  while (true) {
+    RL_ASSIGN_OR_RETURN(const bool row, s->Step());
+    if (!row) break;
+    names.emplace_back(s->Text(0));
+    sql.emplace_back(s->Text(1));
+  }
+  c->ResetAll();  // DROP INDEX fails while a statement of the connection is still on a row.
+  for (const std::string& name : names) {
+    RL_RETURN_IF_ERROR(c->Exec("DROP INDEX \"" + name + "\""));
+  }
+  return sql;
+}
+
 double NowUnixSeconds() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
       .count();
@@ -182,6 +204,7 @@ StatusOr<EditResult> SqliteMapStore::Apply(const EditBatch& batch) {
   RL_ASSIGN_OR_RETURN(st.rtree, c->Prepare(kWriteRtree));
   RL_ASSIGN_OR_RETURN(st.log, c->Prepare(kLogChange));
   EditResult result;
+  bool unique = true;  // No source id twice in the batch.
   // Write in tile (Morton) order: neighbouring rows land in the same B-tree and R*Tree pages,
   // which makes bulk imports several times faster than random order. Ids still come back in
   // input order. A batch that names a source id twice keeps its order (the last one wins).
@@ -191,7 +214,6 @@ StatusOr<EditResult> SqliteMapStore::Apply(const EditBatch& batch) {
     std::vector<uint64_t> key(batch.upserts.size(), 0);
     std::unordered_set<std::string_view> seen;
     seen.reserve(batch.upserts.size());
-    bool unique = true;
     for (size_t i = 0; i < batch.upserts.size() && unique; ++i) {
       const Landmark& l = batch.upserts[i];
       unique = seen.insert(l.provenance.source_id).second;
@@ -204,6 +226,18 @@ StatusOr<EditResult> SqliteMapStore::Apply(const EditBatch& batch) {
       std::stable_sort(order.begin(), order.end(), [&key](size_t a, size_t b) { return key[a] < key[b]; });
     }
   }
+  // Bulk load into an empty store (the first batch of an import): no landmark can exist yet, so
+  // the per-landmark source-id lookup is skipped, and the secondary indexes of `landmarks` and
+  // `change_log` are dropped and rebuilt at the end of the transaction (CREATE INDEX sorts once
+  // instead of inserting entries in random key order). Same transaction: readers never see the
+  // store without them, and a failed batch rolls the drop back.
+  std::vector<std::string> rebuild;
+  const bool bulk = st.next_id == 1 && unique && batch.retirements.empty() &&
+                    batch.upserts.size() >= kBulkLoadMinLandmarks;
+  if (bulk) {
+    RL_ASSIGN_OR_RETURN(rebuild, DropBulkLoadIndexes(c));
+    st.find = nullptr;
+  }
   result.upsert_ids.assign(batch.upserts.size(), LandmarkId(0));
   for (size_t i : order) {
     Status s = ApplyUpsert(batch.upserts[i], &st, &result.upsert_ids[i], &result);
@@ -213,6 +247,9 @@ StatusOr<EditResult> SqliteMapStore::Apply(const EditBatch& batch) {
   if (st.num_changes == 0) {
     result.revision = current;  // Nothing changed: the transaction rolls back, no new revision.
     return result;
+  }
+  for (const std::string& sql : rebuild) {
+    RL_RETURN_IF_ERROR(c->Exec(sql).WithContext("rebuilding an index after a bulk load"));
   }
   RL_RETURN_IF_ERROR(FinishWrite(batch, &st));
   RL_RETURN_IF_ERROR(tx->Commit());
@@ -225,9 +262,12 @@ Status SqliteMapStore::ApplyUpsert(const Landmark& in, WriteState* st, LandmarkI
   Connection* c = writer_.get();
   RL_RETURN_IF_ERROR(ValidateLandmark(in));
   const uint64_t hash = ContentHash(in);
-  Statement* find = st->find;
-  find->Reset().Bind(1, std::string_view(in.provenance.source_id));
-  RL_ASSIGN_OR_RETURN(const bool exists, find->Step());
+  Statement* find = st->find;  // Null in a bulk load into an empty store.
+  bool exists = false;
+  if (find != nullptr) {
+    find->Reset().Bind(1, std::string_view(in.provenance.source_id));
+    RL_ASSIGN_OR_RETURN(exists, find->Step());
+  }
   std::optional<Landmark> old;
   if (exists) {
     if (static_cast<uint64_t>(find->Int(0)) == hash) {

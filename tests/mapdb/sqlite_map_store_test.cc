@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -140,6 +141,97 @@ TEST(SqliteMapStore, ReUpsertingTheSameContentChangesNothing) {
   ASSERT_EQ(history.size(), 2u);
   EXPECT_EQ(history[0].op, ChangeOp::kAdd);
   EXPECT_EQ(history[1].op, ChangeOp::kModify);
+}
+
+// A large first batch into an empty store is a bulk load (its secondary indexes are built after
+// the rows): the store must end up exactly as with the ordinary write path.
+EditBatch BulkBatch(size_t n) {
+  EditBatch batch;
+  batch.author = "test";
+  for (size_t i = 0; i < n; ++i) {
+    // Spread over a few tiles (~0.02 deg); every tenth landmark a wall, some across borders.
+    const double lat = kHamburgLat + 0.00002 * static_cast<double>((i * 7919) % 1000);
+    const double lon = kHamburgLon + 0.00002 * static_cast<double>((i * 104729) % 1000);
+    const std::string id = "osm:node/" + std::to_string(1000000 - i);
+    if (i % 10 == 0) {
+      batch.upserts.push_back(MakeLine(id, LandmarkClass::kWall, {{lat, lon}, {lat + 0.0005, lon + 0.0005}}));
+    } else {
+      batch.upserts.push_back(MakePoint(id, LandmarkClass::kPole, lat, lon));
+    }
+  }
+  return batch;
+}
+
+TEST(SqliteMapStore, BulkLoadIntoAnEmptyStoreMatchesTheOrdinaryWritePath) {
+  const size_t n = SqliteMapStore::kBulkLoadMinLandmarks + 500;
+  const EditBatch batch = BulkBatch(n);
+  std::string bulk_path, small_path;
+  auto bulk = MakeTempStore(&bulk_path);
+  auto small = MakeTempStore(&small_path);
+  auto indexes = [&](const std::string& path) {
+    return RunCommand("sqlite3 " + path + " \"SELECT name, sql FROM sqlite_master WHERE"
+                      " type = 'index' ORDER BY name\"");
+  };
+  const std::string fresh_indexes = indexes(bulk_path);
+  ASSERT_NE(fresh_indexes.find("landmarks_by_source_id"), std::string::npos);
+
+  // A bulk batch that fails rolls back whole, dropped indexes included.
+  EditBatch bad = batch;
+  bad.upserts.back().geometry_wgs84[0].lat_deg = std::nan("");
+  ASSERT_FALSE(bulk->Apply(bad).ok());
+  EXPECT_EQ(indexes(bulk_path), fresh_indexes);
+  EXPECT_EQ(bulk->GetRevision().value(), Revision(0));
+
+  const EditResult r = bulk->Apply(batch).value();
+  EXPECT_EQ(r.revision, Revision(1));
+  EXPECT_EQ(r.added, static_cast<int64_t>(n));
+  EXPECT_EQ(indexes(bulk_path), fresh_indexes);
+  for (size_t start = 0; start < n; start += 100) {
+    EditBatch part;
+    part.upserts.assign(batch.upserts.begin() + static_cast<std::ptrdiff_t>(start),
+                        batch.upserts.begin() + static_cast<std::ptrdiff_t>(std::min(n, start + 100)));
+    ASSERT_TRUE(small->Apply(part).ok());
+  }
+  EXPECT_EQ(bulk->GetMapInfo().value().landmark_count, small->GetMapInfo().value().landmark_count);
+  EXPECT_EQ(bulk->GetMapInfo().value().tile_count, small->GetMapInfo().value().tile_count);
+  EXPECT_EQ(indexes(small_path), fresh_indexes);
+  EXPECT_EQ(RunCommand("sqlite3 " + bulk_path + " 'PRAGMA integrity_check'"), "ok\n");
+
+  // Ids and source ids found through the rebuilt indexes; every tile's changes since revision 0
+  // are its content, and its source ids are those of the other store's tile.
+  for (size_t i = 0; i < n; i += 97) {
+    EXPECT_EQ(bulk->GetLandmark(r.upsert_ids[i]).value().provenance.source_id,
+              batch.upserts[i].provenance.source_id);
+    EXPECT_EQ(bulk->GetLandmarkBySourceId(batch.upserts[i].provenance.source_id).value().id,
+              r.upsert_ids[i]);
+  }
+  const GeoBox all{kHamburgLon - 0.01, kHamburgLat - 0.01, kHamburgLon + 0.03, kHamburgLat + 0.03};
+  const std::vector<TileRef> tiles = bulk->TilesInBox(all, 1000).value();
+  ASSERT_GT(tiles.size(), 1u);
+  for (const TileRef& ref : tiles) {
+    const Tile tile = bulk->GetTile(ref.id).value();
+    Tile rebuilt;
+    rebuilt.id = tile.id;
+    const TileChanges changes = bulk->GetTileChanges(ref.id, Revision(0)).value();
+    ApplyTileChanges(changes, &rebuilt);
+    ASSERT_EQ(rebuilt.landmarks.size(), tile.landmarks.size());
+    std::set<std::string> a, b;
+    for (const Landmark& l : tile.landmarks) a.insert(l.provenance.source_id);
+    const Tile other = small->GetTile(ref.id).value();
+    for (const Landmark& l : other.landmarks) b.insert(l.provenance.source_id);
+    EXPECT_EQ(a, b);
+  }
+  // Re-importing changes nothing; a later large batch is an ordinary write.
+  const EditResult again = bulk->Apply(batch).value();
+  EXPECT_EQ(again.revision, Revision(1));
+  EXPECT_EQ(again.unchanged, static_cast<int64_t>(n));
+  EXPECT_EQ(again.upsert_ids, r.upsert_ids);
+  EditBatch edited = batch;
+  for (Landmark& l : edited.upserts) l.properties_json = R"({"v":"2"})";
+  const EditResult second = bulk->Apply(edited).value();
+  EXPECT_EQ(second.modified, static_cast<int64_t>(n));
+  EXPECT_EQ(second.upsert_ids, r.upsert_ids);
+  EXPECT_EQ(bulk->GetLandmarkHistory(r.upsert_ids[0]).value().size(), 2u);
 }
 
 TEST(SqliteMapStore, InvalidBatchIsRejectedWhole) {
