@@ -96,7 +96,8 @@ Status ObservationReportOptions::Validate() const {
       !(settle_s >= 0.0) || !(seen_radius_m >= 0.0) || !positive(max_pose_sigma_m) || !positive(range_fraction) ||
       range_fraction > 1.0 || !(fov_margin_rad >= 0.0) || !(min_range_m >= 0.0) ||
       !(lidar_detections_per_s >= 0.0) || !(radar_detections_per_s >= 0.0) ||
-      !std::isfinite(unix_offset_s) || min_candidate_observations < 1) {
+      !std::isfinite(unix_offset_s) || min_candidate_observations < 1 || !(map_model_sigma_m >= 0.0) ||
+      !positive(map_default_sigma_m)) {
     return InvalidArgumentError("observation report options out of range");
   }
   return Status::Ok();
@@ -137,6 +138,8 @@ std::pair<int64_t, int64_t> ObservationReporter::CellOf(const Eigen::Vector2d& p
 void ObservationReporter::SetMap(const std::vector<LocalMapLandmark>& map) {
   // Indices are stable across SetMap calls (HttpRunMap appends), so passes_ stay valid.
   map_ = map;
+  map_index_of_.clear();
+  for (size_t i = 0; i < map_.size(); ++i) map_index_of_[map_[i].id] = static_cast<int>(i);
   grid_.clear();
   occluder_segments_.clear();
   for (size_t i = 0; i < map_.size(); ++i) {
@@ -245,6 +248,7 @@ bool ObservationReporter::AddAssociated(const slam::LandmarkState& s, proto::v1:
   proto::v1::AssociatedObservation a;
   a.set_landmark_id(id);
   a.set_map_revision(revision_of_ ? revision_of_(*s.map_id) : 0);
+  if (s.kind == ObservationKind::kPoint) points = {WithoutMapPrior(s)};
   for (const auto& p : points) {
     if (!AddWgs84(projection_, p, a.mutable_estimated_geometry_wgs84())) return false;
   }
@@ -254,6 +258,28 @@ bool ObservationReporter::AddAssociated(const slam::LandmarkState& s, proto::v1:
   a.set_last_seen_unix_s(s.last_seen.seconds + options_.unix_offset_s);
   *b->add_associated() = std::move(a);
   return true;
+}
+
+// The localizer's estimate of an associated point is the fusion of its observations (information
+// Lambda_obs = covariance^-1: the state's covariance counts the observations only) with the map
+// prior (x_map, lambda_map I): x_post = (Lambda_obs + lambda_map I)^-1 (Lambda_obs x_obs +
+// lambda_map x_map). Solved for the observations' estimate:
+//   x_obs = x_post + lambda_map Lambda_obs^-1 (x_post - x_map).
+// First order: it leaves out the coupling through the poses (which the map also pulls) and the
+// robust loss on the prior (which weakens it at large residuals); lines are reported as held.
+Eigen::Vector2d ObservationReporter::WithoutMapPrior(const slam::LandmarkState& s) {
+  if (!options_.remove_map_prior || !s.map_id) return s.value;
+  const auto it = map_index_of_.find(*s.map_id);
+  if (it == map_index_of_.end() || map_[it->second].points_m.size() != 1) return s.value;
+  const LocalMapLandmark& l = map_[it->second];
+  const double sigma_map_m = std::hypot(l.sigma_m && *l.sigma_m > 0.0 ? *l.sigma_m : options_.map_default_sigma_m,
+                                        options_.map_model_sigma_m);
+  const double lambda_map = 1.0 / (sigma_map_m * sigma_map_m);
+  if (!std::isfinite(lambda_map) || s.covariance.determinant() <= 0.0) return s.value;
+  const Eigen::Vector2d x_obs = s.value + lambda_map * s.covariance * (s.value - l.points_m[0]);
+  if (!x_obs.allFinite()) return s.value;
+  ++counts_.map_prior_removed;
+  return x_obs;
 }
 
 bool ObservationReporter::AddCandidate(const slam::LandmarkState& s, proto::v1::ObservationBatch* b) {

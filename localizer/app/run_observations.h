@@ -64,6 +64,14 @@ struct ObservationReportOptions {
   // exp(-expected_detections)).
   double lidar_detections_per_s = 2.0;
   double radar_detections_per_s = 0.5;
+  // The map prior F^map (paper Eq. 2) the localizer put on an associated point landmark:
+  // sigma = hypot(the landmark's sigma or map_default_sigma_m, map_model_sigma_m), as
+  // GraphLocalizerOptions::map_model_sigma_m and MapIndexOptions::default_sigma_m set it. An
+  // associated estimate is reported without it (see AddAssociated), so that the merge does not
+  // fuse the map's own position back into the map. false: the estimate as the localizer holds it.
+  bool remove_map_prior = true;
+  double map_model_sigma_m = 0.10;
+  double map_default_sigma_m = 0.10;
   Status Validate() const;
 };
 
@@ -86,6 +94,7 @@ struct ObservationReportCounts {
   int64_t negative = 0;
   int64_t candidates_without_class = 0;  // Not reported: the server needs a class.
   int64_t view_samples = 0;              // Poses checked for negative evidence.
+  int64_t map_prior_removed = 0;         // Associated points reported without their map prior.
 };
 
 class ObservationReporter {
@@ -125,6 +134,7 @@ class ObservationReporter {
   void MarkSeenNear(const Eigen::Vector2d& p_m);
   std::pair<int64_t, int64_t> CellOf(const Eigen::Vector2d& p) const;
   bool AddAssociated(const slam::LandmarkState& s, proto::v1::ObservationBatch* b);
+  Eigen::Vector2d WithoutMapPrior(const slam::LandmarkState& s);
   bool AddCandidate(const slam::LandmarkState& s, proto::v1::ObservationBatch* b);
 
   const ObservationReportOptions options_;
@@ -133,6 +143,7 @@ class ObservationReporter {
   const std::function<int64_t(const std::string&)> revision_of_;
 
   std::vector<LocalMapLandmark> map_;
+  std::map<std::string, int> map_index_of_;  // Map landmark id -> index into map_.
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> occluder_segments_;
   std::map<std::pair<int64_t, int64_t>, Cell> grid_;
   std::map<int, Pass> passes_;           // Map landmark index -> its pass in progress.

@@ -117,7 +117,8 @@ TEST_F(ObservationReporterTest, AssociatedStateIsReportedOnceAndSuppressesNegati
   ASSERT_EQ(a.estimated_geometry_wgs84_size(), 1);
   auto back = projection_->Forward({a.estimated_geometry_wgs84(0).lat_deg(), a.estimated_geometry_wgs84(0).lon_deg()});
   ASSERT_TRUE(back.ok());
-  EXPECT_NEAR((*back - seen.value).norm(), 0.0, 1e-6);
+  // Reported without the map prior (default sigma hypot(0.1, 0.1) m: lambda 50 against 100).
+  EXPECT_NEAR((*back - Eigen::Vector2d(20.15, 8.075)).norm(), 0.0, 1e-6);
   EXPECT_EQ(first[0].candidates_size(), 0);  // The tree was seen 0.5 s ago: not settled.
   EXPECT_EQ(first[0].negative_size(), 0);    // Pole 11 was associated.
   EXPECT_EQ(r.counts().candidates_without_class, 1);
