@@ -47,24 +47,30 @@ struct PointFeatureOptions {
   double isolation_radius_m = 1.0;
   double max_isolation_share = 0.25;
   // Radar cross section of the cluster (mean dBsm of its points, where the detections carry
-  // RCS) against the median RCS of the window's static points: at least min_rcs_db above it
-  // (weak scatterers: kerb stones, bushes, litter bins, clutter; in the simulator -10 dBsm
-  // against trees at -5, poles at 0 and a window median of +4..+8) and at most max_rcs_db above
-  // it (parked cars: +10 dBsm, the strongest static reflectors of a street, against poles at 0
-  // and building corners at +6). Relative to the window, because RCS calibration differs
-  // between radars (RadarScenes medians -13 and -9 dBsm). The bounds come from the simulated
-  // city drives (localizer/radar/README.md); -inf / +inf disable them.
+  // RCS) against the median RCS of the window's static points, which is the reference because
+  // RCS calibration differs between radars and simulators: at least min_rcs_db above it and at
+  // most max_rcs_db above it. The median is whatever dominates a window (walls and cars at
+  // +4..+8 dBsm in the simulator, ground clutter at -13..-9 dBsm on RadarScenes), so a pole lies
+  // 4-8 dB below it in the simulator but above it on real drives: a narrow band fitted to one RCS
+  // model rejects the poles of another. The bounds are therefore wide physical margins, not
+  // fitted values: min_rcs_db rejects returns 20x weaker than the typical one (kerb stones,
+  // litter, clutter); max_rcs_db rejects clusters 10x stronger than it, the margin of a car
+  // (10-20 dBsm) over a pole or tree (-5..+10 dBsm). Parked cars of the simulator (+2..+6 dB
+  // above its window median) pass; the simulator-fitted bound was +1.5 dB (localizer/radar/
+  // README.md). -inf / +inf disable a bound.
   double min_rcs_db = -13.0;
-  double max_rcs_db = 1.5;
+  double max_rcs_db = 10.0;
   // Point features farther than this from the vehicle origin (m) are not made: at 40 m the
   // azimuth noise alone spreads a pole's detections over 0.3-0.7 m, so the cluster mean is no
   // longer a useful measurement and far clusters are mostly mixtures (a tree with the hedge
   // behind it, two kerb scatterers).
   double max_range_m = 40.0;
-  // Fewest points of a point feature after trimming.
-  // 8: the simulated roadside scatterers (kerb stones, bicycle stands) give one detection per
-  // scan and make 5-7 point clusters in a window; a pole or tree seen by one radar gives 15-30.
-  int min_points = 8;
+  // Fewest points of a point feature after trimming. 6: the 4 RadarScenes radars give smaller
+  // clusters than the 6 simulated ones (poles and trees 15-30 points there), and the
+  // simulator-fitted 8 left 5 and 22 point features on the two RadarScenes drives (2942 of
+  // seq. 108's examined clusters had fewer than 8 points; localizer/radar/README.md). Roadside
+  // scatterers with one detection per scan are left to the scan and RCS tests.
+  int min_points = 6;
   // Where the scans of the points are known: fewest distinct scans (any radar) whose detections
   // make the cluster. A landmark is seen again scan after scan; a chance agglomeration of
   // clutter, ghosts and weak scatterers comes from few scans. 1 disables the test.
@@ -87,10 +93,13 @@ struct FeatureOptions {
   // dropped (far walls are seen at grazing angles by few detections with large azimuth error).
   double max_line_range_m = 40.0;
   // Relative RCS of a line (mean over its points against the window's median, dB; tests only
-  // where the points carry RCS): the flanks of a row of parked cars (+10 dBsm in the simulator
-  // against walls at +5) and rows of weak kerb scatterers make straight, thin point sets too.
+  // where the points carry RCS), with the same wide physical margins as the point features:
+  // below min_line_rcs_db rows of weak kerb scatterers, above max_line_rcs_db returns 10x
+  // stronger than the typical one (the flanks of a row of cars). The simulator-fitted +1.5 dB
+  // also rejected the flanks of its parked cars (+10 dBsm against walls at +5) but removed 40 %
+  // of the lines of the RadarScenes drives.
   double min_line_rcs_db = -8.0;
-  double max_line_rcs_db = 1.5;
+  double max_line_rcs_db = 10.0;
   double line_inlier_k_sigma = 2.0;
   double min_line_threshold_m = 0.2;
 

@@ -66,7 +66,8 @@ TEST(Features, FindsPolesAndWallsInASyntheticWindow) {
 }
 
 // A window with RCS and scans: a wall (+5 dBsm, most of the points, so the window median),
-// a pole (0 dBsm), a weak scatterer cluster (-20 dBsm), a car-like strong cluster (+12 dBsm), a
+// a pole (0 dBsm), a weak scatterer cluster (-20 dBsm), a strong cluster (+16 dBsm: 11 dB above
+// the median, beyond the default +10 dB margin), a
 // pole seen in one scan only and a pole beyond max_range_m.
 TEST(Features, RcsScanAndRangeTestsRejectNonLandmarkClusters) {
   struct Blob {
@@ -77,7 +78,7 @@ TEST(Features, RcsScanAndRangeTestsRejectNonLandmarkClusters) {
   };
   const std::vector<Blob> blobs = {{{8.0, 4.0}, 0.0, 6, "accepted"},
                                    {{14.0, -5.0}, -20.0, 6, "weak"},
-                                   {{-6.0, -5.0}, 12.0, 6, "strong"},
+                                   {{-6.0, -5.0}, 16.0, 6, "strong"},
                                    {{20.0, 4.0}, 0.0, 1, "few_scans"},
                                    {{45.0, 4.0}, 0.0, 6, "too_far"}};
   for (uint32_t seed : {1u, 2u}) {
