@@ -238,10 +238,11 @@ void ObservationReporter::AddPose(double t_s, const SE2& T_map_vehicle, const Ei
   if (sigma_m <= options_.max_pose_sigma_m && !sensors_.empty()) CheckView(t_s, T_map_vehicle);
 }
 
-bool ObservationReporter::AddAssociated(const slam::LandmarkState& s, proto::v1::ObservationBatch* b) {
+bool ObservationReporter::AddAssociated(const slam::LandmarkState& s, int num_detections,
+                                        proto::v1::ObservationBatch* b) {
   std::vector<Eigen::Vector2d> points;
   Eigen::Matrix2d cov;
-  if (!StateGeometry(s, &points, &cov) || s.num_observations < 1) return false;
+  if (!StateGeometry(s, &points, &cov) || num_detections < 1) return false;
   char* end = nullptr;
   const long long id = std::strtoll(s.map_id->c_str(), &end, 10);
   if (end == s.map_id->c_str() || *end != '\0' || id <= 0) return false;  // Not a map-service id.
@@ -253,7 +254,7 @@ bool ObservationReporter::AddAssociated(const slam::LandmarkState& s, proto::v1:
     if (!AddWgs84(projection_, p, a.mutable_estimated_geometry_wgs84())) return false;
   }
   SetCovariance(cov, a.mutable_covariance());
-  a.set_num_detections(s.num_observations);
+  a.set_num_detections(num_detections);
   a.set_first_seen_unix_s(s.first_seen.seconds + options_.unix_offset_s);
   a.set_last_seen_unix_s(s.last_seen.seconds + options_.unix_offset_s);
   *b->add_associated() = std::move(a);
@@ -349,8 +350,16 @@ std::vector<proto::v1::ObservationBatch> ObservationReporter::Collect(
   for (const slam::LandmarkState& s : states) {
     if (s.map_id) associated_map_ids_.insert(*s.map_id);
     if (s.kind == ObservationKind::kPoint) MarkSeenNear(s.value);
-    if (reported_.count(s.id) || s.last_seen.seconds >= settled_before) continue;
-    const bool added = s.map_id ? AddAssociated(s, &b) : AddCandidate(s, &b);
+    if (s.last_seen.seconds >= settled_before) continue;
+    if (s.map_id && options_.report_each_visit) {
+      int& reported = reported_detections_[s.id];
+      if (s.num_observations > reported && AddAssociated(s, s.num_observations - reported, &b)) {
+        reported = s.num_observations;
+      }
+      continue;
+    }
+    if (reported_.count(s.id)) continue;
+    const bool added = s.map_id ? AddAssociated(s, s.num_observations, &b) : AddCandidate(s, &b);
     // A state too young for a candidate may still grow; everything else is decided.
     if (added || s.map_id || s.num_observations >= options_.min_candidate_observations || final) {
       reported_.insert(s.id);

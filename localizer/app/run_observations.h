@@ -70,6 +70,11 @@ struct ObservationReportOptions {
   // associated estimate is reported without it (see AddAssociated), so that the merge does not
   // fuse the map's own position back into the map. false: the estimate as the localizer holds it.
   bool remove_map_prior = true;
+  // An associated state observed again after it was reported (a state the localizer keeps for
+  // the whole drive, e.g. a landmark whose identity the sensor reads) is reported again once it
+  // settled, with the detections since the last report: one record per visit, each the estimate
+  // of that visit's window. false: one record per state.
+  bool report_each_visit = true;
   double map_model_sigma_m = 0.10;
   double map_default_sigma_m = 0.10;
   Status Validate() const;
@@ -133,7 +138,7 @@ class ObservationReporter {
   bool Occluded(const Eigen::Vector2d& from, const Eigen::Vector2d& to) const;
   void MarkSeenNear(const Eigen::Vector2d& p_m);
   std::pair<int64_t, int64_t> CellOf(const Eigen::Vector2d& p) const;
-  bool AddAssociated(const slam::LandmarkState& s, proto::v1::ObservationBatch* b);
+  bool AddAssociated(const slam::LandmarkState& s, int num_detections, proto::v1::ObservationBatch* b);
   Eigen::Vector2d WithoutMapPrior(const slam::LandmarkState& s);
   bool AddCandidate(const slam::LandmarkState& s, proto::v1::ObservationBatch* b);
 
@@ -150,6 +155,7 @@ class ObservationReporter {
   std::set<std::string> associated_map_ids_;  // Map landmarks some state was associated to.
   std::set<int> seen_near_state_;        // Map landmark indices with a detection or state near.
   std::set<slam::LandmarkStateId> reported_;
+  std::map<slam::LandmarkStateId, int> reported_detections_;  // Associated: detections reported.
 
   double last_view_t_s_ = -1e300;
   double window_start_s_ = 0.0;

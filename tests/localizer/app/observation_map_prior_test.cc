@@ -83,6 +83,42 @@ TEST_F(ObservationMapPriorTest, KeepsTheEstimateWhenAskedOrWhenTheMapLandmarkIsU
   EXPECT_EQ(removed, 0);
 }
 
+TEST_F(ObservationMapPriorTest, LongLivedStateIsReportedOncePerVisitWithItsNewDetections) {
+  for (const bool each_visit : {true, false}) {
+    ObservationReportOptions options = options_;
+    options.report_each_visit = each_visit;
+    options.remove_map_prior = false;
+    ObservationReporter r(options, *projection_, {}, nullptr);
+    r.SetMap(map_);
+    r.AddPose(0.0, SE2(0.0, 0.0, 0.0), Eigen::Matrix3d::Identity() * 0.01);
+    slam::LandmarkState s = Fused(1e4);
+    s.num_observations = 10;
+    s.last_seen = Timestamp(2.0);
+    const auto first = r.Collect(10.0, {s}, 1, /*final=*/false);
+    ASSERT_EQ(first.size(), 1u);
+    ASSERT_EQ(first[0].associated_size(), 1);
+    EXPECT_EQ(first[0].associated(0).num_detections(), 10);
+    // Seen again from t = 12 to 14 s: 15 more detections, a new estimate.
+    s.num_observations = 25;
+    s.last_seen = Timestamp(14.0);
+    s.value += Eigen::Vector2d(0.1, 0.0);
+    EXPECT_TRUE(r.Collect(16.0, {s}, 1, /*final=*/false).empty());  // Not settled yet.
+    const auto second = r.Collect(26.0, {s}, 1, /*final=*/false);
+    if (!each_visit) {
+      EXPECT_TRUE(second.empty());
+      continue;
+    }
+    ASSERT_EQ(second.size(), 1u);
+    ASSERT_EQ(second[0].associated_size(), 1);
+    EXPECT_EQ(second[0].associated(0).num_detections(), 15);
+    const auto& g = second[0].associated(0).estimated_geometry_wgs84(0);
+    auto back = projection_->Forward({g.lat_deg(), g.lon_deg()});
+    ASSERT_TRUE(back.ok());
+    EXPECT_NEAR((*back - s.value).norm(), 0.0, 1e-6);
+    EXPECT_TRUE(r.Collect(36.0, {s}, 1, /*final=*/true).empty());  // Nothing new.
+  }
+}
+
 TEST_F(ObservationMapPriorTest, RejectsNegativeModelSigma) {
   ObservationReportOptions bad = options_;
   bad.map_model_sigma_m = -0.1;
