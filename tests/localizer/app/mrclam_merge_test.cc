@@ -52,11 +52,11 @@ TEST(MrclamMergeTest, MergedLandmarksApproachTheViconPositions) {
   const double shift_mean_m = Number(s, "shift_mean_m");
   EXPECT_GE(shift_mean_m, 0.3);
   EXPECT_LE(shift_mean_m, 0.5);
-  // Issue 7 asks for every landmark within 0.05 m of Vicon; what the drives achieve is the mean
-  // error at least halved and no landmark made worse than the prior's largest shift
-  // (localizer/client/README.md, "MRCLAM fleet experiment").
-  EXPECT_LE(Number(s, "error_mean_m"), 0.5 * shift_mean_m) << log.str();
-  EXPECT_LT(Number(s, "error_max_m"), 0.5) << log.str();
+  // Issue 7 asks for every landmark within 0.05 m of Vicon. What the drives achieve (seed 7:
+  // mean 0.379 -> 0.136 m, max 0.239 m; localizer/client/README.md, "MRCLAM fleet experiment")
+  // is asserted with a margin: the mean error cut to below 0.45 of the shift, none above 0.35 m.
+  EXPECT_LE(Number(s, "error_mean_m"), 0.45 * shift_mean_m) << log.str();
+  EXPECT_LT(Number(s, "error_max_m"), 0.35) << log.str();
 }
 
 }  // namespace
