@@ -129,19 +129,7 @@ int RunCalibrateCommand(int argc, const char* const* argv) {
           [&](Timestamp t) { return eval::InterpolateTruthMotion(*truth, t + offset.time_offset_s); },
           &obs);
     } else {
-      radar::SetReferenceMotion(
-          [&](Timestamp t) -> std::optional<Eigen::Vector3d> {
-            auto it = std::lower_bound(samples.begin(), samples.end(), t,
-                                       [](const OdometrySample& a, Timestamp v) { return a.t < v; });
-            if (it == samples.begin() || it == samples.end()) return std::nullopt;
-            const auto& a = *(it - 1);
-            const auto& b = *it;
-            if (a.status != OdometryStatus::kOk || b.status != OdometryStatus::kOk) return std::nullopt;
-            const double f = (t - a.t) / std::max(1e-9, b.t - a.t);
-            return Eigen::Vector3d(a.yaw_rate_radps + f * (b.yaw_rate_radps - a.yaw_rate_radps),
-                                   a.vx_mps + f * (b.vx_mps - a.vx_mps), a.vy_mps + f * (b.vy_mps - a.vy_mps));
-          },
-          &obs);
+      radar::SetReferenceMotion([&](Timestamp t) { return eval::InterpolateOdometry(samples, t); }, &obs);
       cal = radar::CalibrateOffline(obs, nominal, cal_options);
     }
     selection = cal.Apply(nominal);

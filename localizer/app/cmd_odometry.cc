@@ -17,6 +17,7 @@
 #include "common/flags.h"
 #include "localizer/app/command_flags.h"
 #include "localizer/app/commands.h"
+#include "localizer/eval/odometry_eval.h"
 #include "localizer/io/drive_log.h"
 #include "localizer/radar/calibration.h"
 #include "localizer/radar/calibration_json.h"
@@ -93,19 +94,6 @@ RunOutput Run(const std::vector<RadarScan>& scans, const std::vector<radar::Rada
       });
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
-}
-
-// Linear interpolation of the odometry's own accepted output (the radar reference).
-std::optional<Eigen::Vector3d> InterpolateOdometry(const std::vector<OdometrySample>& s, Timestamp t) {
-  auto it = std::lower_bound(s.begin(), s.end(), t,
-                             [](const OdometrySample& a, Timestamp v) { return a.t < v; });
-  if (it == s.begin() || it == s.end()) return std::nullopt;
-  const OdometrySample& a = *(it - 1);
-  const OdometrySample& b = *it;
-  if (a.status != OdometryStatus::kOk || b.status != OdometryStatus::kOk) return std::nullopt;
-  const double f = (t - a.t) / std::max(1e-9, b.t - a.t);
-  return Eigen::Vector3d(a.yaw_rate_radps + f * (b.yaw_rate_radps - a.yaw_rate_radps),
-                         a.vx_mps + f * (b.vx_mps - a.vx_mps), a.vy_mps + f * (b.vy_mps - a.vy_mps));
 }
 
 std::string CalibrationTable(const radar::Calibration& cal, const std::vector<radar::RadarSensor>& nominal) {
@@ -221,7 +209,7 @@ int RunOdometryCommand(int argc, const char* const* argv) {
     // then the odometry again with the result.
     std::vector<radar::CalibrationObservation> obs = run.observations;
     const auto& samples = run.samples;
-    radar::SetReferenceMotion([&](Timestamp t) { return InterpolateOdometry(samples, t); }, &obs);
+    radar::SetReferenceMotion([&](Timestamp t) { return eval::InterpolateOdometry(samples, t); }, &obs);
     calibration = radar::CalibrateOffline(obs, sensors, cal_options);
     calibration->reference = "radar";
     run = Run(scans, calibration->Apply(sensors), options, nullptr, true);

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "common/flags.h"
+#include "localizer/eval/odometry_eval.h"
 #include "localizer/radar/aggregation.h"
 #include "localizer/radar/calibration.h"
 #include "localizer/radar/ego_motion_tracker.h"
@@ -81,18 +82,6 @@ slam::TwistSample FromOdometry(const OdometrySample& o, const Eigen::Matrix3d* c
   return s;
 }
 
-// Linear interpolation of the odometry's accepted output: the reference of the self-calibration.
-std::optional<Eigen::Vector3d> InterpolateOdometry(const std::vector<OdometrySample>& s, Timestamp t) {
-  auto it = std::lower_bound(s.begin(), s.end(), t, [](const OdometrySample& a, Timestamp v) { return a.t < v; });
-  if (it == s.begin() || it == s.end()) return std::nullopt;
-  const OdometrySample& a = *(it - 1);
-  const OdometrySample& b = *it;
-  if (a.status != OdometryStatus::kOk || b.status != OdometryStatus::kOk) return std::nullopt;
-  const double f = (t - a.t) / std::max(1e-9, b.t - a.t);
-  return Eigen::Vector3d(a.yaw_rate_radps + f * (b.yaw_rate_radps - a.yaw_rate_radps),
-                         a.vx_mps + f * (b.vx_mps - a.vx_mps), a.vy_mps + f * (b.vy_mps - a.vy_mps));
-}
-
 struct OdometryPass {
   std::vector<OdometrySample> samples;
   std::vector<Eigen::Matrix3d> covariances;
@@ -132,7 +121,7 @@ Status ComputeRadarOdometry(const io::DriveLog& log, const std::vector<RadarScan
   OdometryPass pass = RunOdometry(scans, *sensors, options.radar_self_calibration);
   if (options.radar_self_calibration && !pass.observations.empty()) {
     const std::vector<OdometrySample>& samples = pass.samples;
-    radar::SetReferenceMotion([&](Timestamp t) { return InterpolateOdometry(samples, t); }, &pass.observations);
+    radar::SetReferenceMotion([&](Timestamp t) { return eval::InterpolateOdometry(samples, t); }, &pass.observations);
     const radar::Calibration calibration =
         radar::CalibrateOffline(pass.observations, *sensors, radar::CalibrationOptions{});
     *sensors = calibration.Apply(*sensors);

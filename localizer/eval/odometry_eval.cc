@@ -63,6 +63,19 @@ std::optional<Eigen::Vector3d> InterpolateTruthMotion(const std::vector<TruthSam
   return Eigen::Vector3d(*a + f * (*b - *a));
 }
 
+std::optional<Eigen::Vector3d> InterpolateOdometry(const std::vector<OdometrySample>& odometry,
+                                                   Timestamp t) {
+  auto it = std::lower_bound(odometry.begin(), odometry.end(), t,
+                             [](const OdometrySample& a, Timestamp v) { return a.t < v; });
+  if (it == odometry.begin() || it == odometry.end()) return std::nullopt;
+  const OdometrySample& a = *(it - 1);
+  const OdometrySample& b = *it;
+  if (a.status != OdometryStatus::kOk || b.status != OdometryStatus::kOk) return std::nullopt;
+  const double f = (t - a.t) / std::max(1e-9, b.t - a.t);
+  return Eigen::Vector3d(a.yaw_rate_radps + f * (b.yaw_rate_radps - a.yaw_rate_radps),
+                         a.vx_mps + f * (b.vx_mps - a.vx_mps), a.vy_mps + f * (b.vy_mps - a.vy_mps));
+}
+
 OdometryEvaluation EvaluateOdometry(const std::vector<OdometrySample>& odometry,
                                     const std::vector<TruthSample>& truth) {
   OdometryEvaluation e;

@@ -37,6 +37,12 @@ struct OdometryEvaluation {
 std::optional<Eigen::Vector3d> InterpolateTruthMotion(const std::vector<TruthSample>& truth,
                                                       Timestamp t);
 
+// (yaw_rate, vx, vy) of an odometry's accepted ("ok") output at t, linearly interpolated: the
+// radar reference of the self-calibration (paper Step 3b). nullopt outside the span or when
+// either neighbouring cycle is not "ok".
+std::optional<Eigen::Vector3d> InterpolateOdometry(const std::vector<OdometrySample>& odometry,
+                                                   Timestamp t);
+
 OdometryEvaluation EvaluateOdometry(const std::vector<OdometrySample>& odometry,
                                     const std::vector<TruthSample>& truth);
 json::Value OdometryEvaluationToJson(const OdometryEvaluation& e);
