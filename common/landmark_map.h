@@ -48,10 +48,11 @@ std::string LandmarkMapToGeoJson(const LandmarkMap& map, int indent = -1);
 
 // A map landmark in the metric local frame m of a drive.
 struct LocalMapLandmark {
-  std::string id;
+  std::string id;  // The map's id (the map service's landmark id for served tiles).
   LandmarkClass landmark_class = LandmarkClass::kPole;
   std::vector<Eigen::Vector2d> points_m;  // In frame m (east, north).
   std::optional<double> sigma_m;
+  std::string sensor_id = {};  // The identity a sensor reads (a barcode, a tag); empty: `id` itself.
 };
 
 StatusOr<std::vector<LocalMapLandmark>> ToLocalFrame(const LandmarkMap& map,

@@ -54,12 +54,6 @@ rm -f "$db" "$db-wal" "$db-shm"
 "$py" "$here/mrclam_shift_map.py" --map "$truth" --out "$work/shifted.geojson" \
   --shifts-out "$work/shifts.csv" --seed "$seed" --min-m "$min_m" --max-m "$max_m" --sigma-m "$sigma_m"
 "$bin/mapctl" import --quiet --db "$db" "$work/shifted.geojson" > "$work/import.txt"
-# The barcodes of the drives renamed to the service's landmark ids (mrclam_server_ids.py says why).
-"$bin/mapctl" export --db "$db" --out "$work/imported.geojson" > /dev/null
-for n in 1 2 3 4 5; do
-  "$py" "$here/mrclam_server_ids.py" --export "$work/imported.geojson" \
-    --drive "$data/mrclam1_robot$n" --out "$work/drives/mrclam1_robot$n"
-done
 
 # 2. mapserver on a free loopback port with a vehicle and an operator token; merging only when
 #    this script runs `mapctl merge` (--merge-interval-s 0), so each pass sees all five drives.
@@ -86,7 +80,7 @@ for round in $(seq "$rounds"); do
   for n in 1 2 3 4 5; do
     out="$work/round$round/robot$n"
     rm -rf "$out"; mkdir -p "$work/round$round"
-    "$bin/localizer" run --quiet --drive "$work/drives/mrclam1_robot$n" --out "$out" --map "$url" --push \
+    "$bin/localizer" run --quiet --drive "$data/mrclam1_robot$n" --out "$out" --map "$url" --push \
       --vehicle-id "robot$n" --drive-id "mrclam1_robot$n-round$round" --token "$vehicle_token" \
       > "$out.log" 2>&1 || fail "localizer robot $n failed: $(tail -3 "$out.log")"
   done

@@ -101,6 +101,11 @@ bool HttpRunMap::Refresh(double t_s, bool force) {
     auto local = ToLocalFrame(one, projection_);
     if (!local.ok() || local->empty()) continue;  // Outside the projection: not usable here.
     LocalMapLandmark& l = local->front();
+    // Sensors read the identity the landmark had where it came from (e.g. the drive-log map's id,
+    // an MRCLAM barcode), which the service keeps as its provenance source id.
+    if (const json::Value* source = f.properties.Find("source_id"); source != nullptr && source->is_string()) {
+      l.sensor_id = source->as_string();
+    }
     revision_of_[f.id] = revision;
     if (known == index_of_.end()) {
       index_of_[f.id] = landmarks_.size();

@@ -264,7 +264,7 @@ LandmarkStateId GraphLocalizer::NewLandmark(const Observation& o, MeasurementSou
     const int idx = map_->FindById(*o.id);
     if (idx >= 0 && map_->landmarks()[idx].points_m.size() == 1) {
       LandmarkState& stored = landmarks_.at(s.id);
-      stored.map_id = *o.id;
+      stored.map_id = map_->landmarks()[idx].id;  // The map's id, which may differ from the read one.
       map_match_[s.id] = MapCandidate{idx, -1, 0.0};
       map_holder_[idx] = s.id;
       SetMapPriorFor(stored, map_match_[s.id]);

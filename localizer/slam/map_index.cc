@@ -74,7 +74,8 @@ Segment2 MapIndex::SegmentOf(const MapCandidate& c) const {
 
 int MapIndex::FindById(const std::string& id) const {
   for (int i = 0; i < static_cast<int>(landmarks_.size()); ++i) {
-    if (landmarks_[i].id == id) return i;
+    const LocalMapLandmark& l = landmarks_[i];
+    if ((l.sensor_id.empty() ? l.id : l.sensor_id) == id) return i;
   }
   return -1;
 }

@@ -45,7 +45,8 @@ class MapIndex {
   const std::vector<LocalMapLandmark>& landmarks() const { return landmarks_; }
   double SigmaOf(int landmark_index) const;
   Segment2 SegmentOf(const MapCandidate& c) const;
-  // Index of the landmark with this id, or -1.
+  // Index of the landmark whose sensor-read identity (its `sensor_id`, else its `id`) is `id`, or
+  // -1: how an identified observation (an MRCLAM barcode) finds its map landmark.
   int FindById(const std::string& id) const;
 
  private:

@@ -48,5 +48,18 @@ TEST(MapIndex, UsesTheDefaultSigmaWhereTheMapHasNone) {
   EXPECT_EQ(index.FindById("nope"), -1);
 }
 
+TEST(MapIndex, FindByIdMatchesTheSensorReadIdentityWhereOneIsGiven) {
+  // Served tiles: ids are the map service's, the sensor reads the source id (e.g. a barcode).
+  std::vector<LocalMapLandmark> m;
+  m.push_back({"1", LandmarkClass::kPole, {{0.0, 0.0}}, 0.05, "7"});
+  m.push_back({"7", LandmarkClass::kPole, {{5.0, 0.0}}, 0.05, "12"});
+  m.push_back({"9", LandmarkClass::kPole, {{9.0, 0.0}}, 0.05});
+  MapIndex index(m);
+  EXPECT_EQ(index.FindById("7"), 0);   // Not the landmark whose service id is 7.
+  EXPECT_EQ(index.FindById("12"), 1);
+  EXPECT_EQ(index.FindById("1"), -1);  // A service id alone is no sensor identity here.
+  EXPECT_EQ(index.FindById("9"), 2);   // No sensor identity: the id is matched.
+}
+
 }  // namespace
 }  // namespace rl::slam
