@@ -47,13 +47,7 @@ RunOutput Run(const std::vector<RadarScan>& scans, const std::vector<radar::Rada
   radar::RunOverScans(
       &odometry, scans, options,
       [&](const radar::OdometryCycle& c) {
-        OdometrySample s;
-        s.t = c.t;
-        s.vx_mps = c.motion[1];
-        s.vy_mps = c.motion[2];
-        s.yaw_rate_radps = c.motion[0];
-        s.status = c.status;
-        out.samples.push_back(s);
+        out.samples.push_back(radar::ToOdometrySample(c));
         (c.status == OdometryStatus::kOk ? out.ok
          : c.status == OdometryStatus::kPredicted ? out.predicted : out.failed)++;
         out.rejected += c.raw_rejected ? 1 : 0;

@@ -99,13 +99,7 @@ OdometryPass RunOdometry(const std::vector<RadarScan>& scans, const std::vector<
       [&](const radar::OdometryCycle& c) {
         if (collect_observations) radar::AppendCalibrationObservations(c, &pass.observations);
         if (c.status == OdometryStatus::kFailed) return;
-        OdometrySample o;
-        o.t = c.t;
-        o.yaw_rate_radps = c.motion[0];
-        o.vx_mps = c.motion[1];
-        o.vy_mps = c.motion[2];
-        o.status = c.status;
-        pass.samples.push_back(o);
+        pass.samples.push_back(radar::ToOdometrySample(c));
         pass.covariances.push_back(c.covariance);
       },
       [&](const Status&) { ++pass.issues; });

@@ -73,6 +73,17 @@ struct OdometryCycle {
   std::vector<InlierRef> inliers;    // Detections of the window used by the ODR.
 };
 
+// The cycle as a row of odometry.csv (motion of v expressed in v).
+inline OdometrySample ToOdometrySample(const OdometryCycle& c) {
+  OdometrySample s;
+  s.t = c.t;
+  s.yaw_rate_radps = c.motion[0];
+  s.vx_mps = c.motion[1];
+  s.vy_mps = c.motion[2];
+  s.status = c.status;
+  return s;
+}
+
 // Statistics of the input checks.
 struct ScanCheckCounts {
   int scans_accepted = 0;
