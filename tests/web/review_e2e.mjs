@@ -105,6 +105,10 @@ try {
   await page.waitForFunction(() => Number(document.getElementById('map').dataset.landmarks || 0) > 0);
   const shown = await page.evaluate(() => Number(document.getElementById('map').dataset.landmarks));
   check(shown === facts.landmarks, `the page shows all ${facts.landmarks} landmarks (${shown})`);
+  // Leaflet draws the vector layer on a later animation frame than the one that sets the count.
+  await page.waitForFunction(
+    (n) => document.querySelectorAll('.leaflet-overlay-pane path.leaflet-interactive').length >= n,
+    facts.landmarks, { timeout: 10000 }).catch(() => {});
   const markers = await page.locator('.leaflet-overlay-pane path.leaflet-interactive').count();
   check(markers >= facts.landmarks, `landmark markers are drawn (${markers} paths)`);
   check((await page.locator('#legend .legend-item').count()) === 8, 'the legend lists every class');
