@@ -87,7 +87,7 @@ StatusOr<SimulatedDrive> SimulateDrive(World world, const VehicleModel& vehicle,
   RL_RETURN_IF_ERROR(o.Validate());
   SimulatedDrive drive;
   // World: prior map and errors first (they change the true world).
-  drive.prior_map = ApplyMapErrors(&world, o.map_errors, o.seed);
+  drive.prior_map = ApplyMapErrors(&world, o.map_errors, o.WorldSeed());
   drive.world = std::move(world);
   const World& w = drive.world;
 

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,7 +28,12 @@ namespace rl::sim {
 
 struct DriveOptions {
   std::string name = "sim";
-  uint64_t seed = 1;
+  uint64_t seed = 1;                   // Route, traffic, sensor noise, odometry, GNSS, calibration.
+  // The world's own randomness (parked cars, scatterers: LoadWorld) and the prior map's errors
+  // (ApplyMapErrors). Unset: `seed`. Several drives with one world_seed and different seeds
+  // drive different routes through one world against one prior map (the fleet experiment).
+  std::optional<uint64_t> world_seed;
+  uint64_t WorldSeed() const { return world_seed.value_or(seed); }
   double duration_s = 120.0;
   MotionOptions motion;
   TrafficOptions traffic;

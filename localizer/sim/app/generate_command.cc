@@ -18,6 +18,7 @@ namespace rl::sim {
 int RunGenerateCommand(int argc, const char* const* argv) {
   std::string scenario = "city", vehicle_kind = "car", out, map_source;
   int64_t seed = 1;
+  int64_t world_seed = -1;  // -1: the same as --seed.
   double duration_s = 120.0;
   DriveOptions defaults;
   double gnss_rate_hz = defaults.gnss.rate_hz;
@@ -31,7 +32,10 @@ int RunGenerateCommand(int argc, const char* const* argv) {
                    "Other commands: drivesim make-world --help, drivesim compare --help.");
   flags.AddString("scenario", &scenario, "city (Hamburg OSM), terminal (procedural container terminal) or karlsruhe (Lanelet2 example map)");
   flags.AddString("vehicle", &vehicle_kind, "car (6 radars) or truck (4 radars)");
-  flags.AddInt("seed", &seed, "random seed: route, traffic, noise, map errors, calibration");
+  flags.AddInt("seed", &seed, "random seed: route, traffic, noise, calibration (and the world, unless --world-seed)");
+  flags.AddInt("world-seed", &world_seed,
+               "random seed of the world (parked cars, scatterers) and of the prior map's errors; default: --seed. "
+               "Drives with one --world-seed and different --seed share world.geojson and map.geojson");
   flags.AddDouble("duration", &duration_s, "drive length in seconds");
   flags.AddString("out", &out, "output folder (created; existing files are overwritten)", true);
   flags.AddString("map", &map_source, "world source: OSM GeoJSON (city) or Lanelet2 OSM XML (karlsruhe); default: the bundled excerpt");
@@ -56,6 +60,10 @@ int RunGenerateCommand(int argc, const char* const* argv) {
     std::cerr << "drivesim: --seed must be non-negative\n";
     return 2;
   }
+  if (world_seed < -1) {
+    std::cerr << "drivesim: --world-seed must be non-negative\n";
+    return 2;
+  }
   const auto t_start = std::chrono::steady_clock::now();
   auto vehicle = MakeVehicle(vehicle_kind);
   if (!vehicle.ok()) {
@@ -69,6 +77,10 @@ int RunGenerateCommand(int argc, const char* const* argv) {
   DriveOptions options = DefaultDriveOptions(scenario, vehicle_kind);
   options.name = scenario + "-" + vehicle_kind + "-seed" + std::to_string(seed);
   options.seed = static_cast<uint64_t>(seed);
+  if (world_seed >= 0) {
+    options.world_seed = static_cast<uint64_t>(world_seed);
+    options.name += "-world" + std::to_string(world_seed);
+  }
   options.duration_s = duration_s;
   options.gnss.rate_hz = gnss_rate_hz;
   options.map_errors.sigma_m = map_sigma_m;
@@ -82,7 +94,7 @@ int RunGenerateCommand(int argc, const char* const* argv) {
     return 2;
   }
   std::string used_source;
-  auto world = LoadWorld(scenario, map_source, options.seed, &used_source);
+  auto world = LoadWorld(scenario, map_source, options.WorldSeed(), &used_source);
   if (!world.ok()) {
     std::cerr << "drivesim: " << world.status().message() << "\n";
     return 1;
@@ -110,6 +122,7 @@ int RunGenerateCommand(int argc, const char* const* argv) {
   provenance["scenario"] = scenario;
   provenance["vehicle"] = vehicle_kind;
   provenance["seed"] = static_cast<double>(seed);
+  if (options.world_seed) provenance["world_seed"] = static_cast<double>(*options.world_seed);
   provenance["duration_s"] = duration_s;
   provenance["world_source"] = used_source.empty() ? "procedural" : used_source.substr(used_source.find_last_of('/') + 1);
   provenance["route_length_m"] = std::round(drive->route_length_m * 10.0) / 10.0;

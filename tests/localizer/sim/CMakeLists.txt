@@ -12,3 +12,7 @@ rl_add_test(sim_realism_test
   SOURCES realism_test.cc
   LIBS rl_sim rl_io rl_sim_test_helpers rl_test_helpers)
 add_dependencies(sim_realism_test drivesim)
+rl_add_test(sim_world_seed_test
+  SOURCES world_seed_test.cc
+  LIBS rl_sim_test_helpers rl_test_helpers)
+add_dependencies(sim_world_seed_test drivesim)
