@@ -4,9 +4,10 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <unordered_map>
 
 #include <Eigen/Eigenvalues>
+
+#include "localizer/radar/features_cell_grid.h"
 
 namespace rl::radar {
 
@@ -84,39 +85,25 @@ ClusterCandidate::Outcome PoleShape(const ClusterStats& s, const PointFeatureOpt
   return ClusterCandidate::Outcome::kAccepted;
 }
 
-// Uniform grid over all positions for the isolation test.
-class PointGrid {
- public:
-  PointGrid(const std::vector<Eigen::Vector2d>& points, double cell_m) : points_(points), cell_m_(cell_m) {
-    for (size_t i = 0; i < points.size(); ++i) cells_[Key(Cell(points[i].x()), Cell(points[i].y()))].push_back(static_cast<int>(i));
-  }
-  // Points within (inner_m, outer_m] of center that are not flagged in `exclude`.
-  int CountInRing(const Eigen::Vector2d& center, double inner_m, double outer_m,
-                  const std::vector<char>& exclude) const {
-    const int64_t x0 = Cell(center.x() - outer_m), x1 = Cell(center.x() + outer_m);
-    const int64_t y0 = Cell(center.y() - outer_m), y1 = Cell(center.y() + outer_m);
-    int count = 0;
-    for (int64_t x = x0; x <= x1; ++x) {
-      for (int64_t y = y0; y <= y1; ++y) {
-        const auto it = cells_.find(Key(x, y));
-        if (it == cells_.end()) continue;
-        for (int i : it->second) {
-          if (exclude[i]) continue;
-          const double d = (points_[i] - center).norm();
-          if (d > inner_m && d <= outer_m) ++count;
-        }
-      }
+// Points within (inner_m, outer_m] of center that are not flagged in `exclude` (isolation test).
+int CountInRing(const FeatureCellGrid& grid, const std::vector<Eigen::Vector2d>& points,
+                const Eigen::Vector2d& center, double inner_m, double outer_m,
+                const std::vector<char>& exclude) {
+  const FeatureCellGrid::Cell lo = grid.CellOf(center - Eigen::Vector2d(outer_m, outer_m));
+  const FeatureCellGrid::Cell hi = grid.CellOf(center + Eigen::Vector2d(outer_m, outer_m));
+  const std::vector<int>& order = grid.order();
+  int count = 0;
+  for (int64_t y = lo.y; y <= hi.y; ++y) {
+    const auto [begin, end] = grid.RowRange(lo.x, hi.x, y);
+    for (int k = begin; k < end; ++k) {
+      const int i = order[k];
+      if (exclude[i]) continue;
+      const double d = (points[i] - center).norm();
+      if (d > inner_m && d <= outer_m) ++count;
     }
-    return count;
   }
-
- private:
-  int64_t Cell(double v) const { return static_cast<int64_t>(std::floor(v / cell_m_)); }
-  static int64_t Key(int64_t x, int64_t y) { return (x << 32) ^ (y & 0xffffffff); }
-  const std::vector<Eigen::Vector2d>& points_;
-  double cell_m_;
-  std::unordered_map<int64_t, std::vector<int>> cells_;
-};
+  return count;
+}
 
 int DistinctScans(const std::vector<int>& members, const std::vector<int>& scan_id) {
   std::vector<int> scans;
@@ -272,7 +259,7 @@ FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
   });
   std::vector<char> used(positions.size(), 0);
   std::vector<char> in_cluster(positions.size(), 0);
-  const PointGrid grid(positions, 1.0);
+  const FeatureCellGrid grid(positions, nullptr, 1.0);
   const std::vector<double>* rcs = attr.rcs_dbsm.empty() ? nullptr : &attr.rcs_dbsm;
   const double rcs_median_dbsm = rcs != nullptr ? MedianRcs(*rcs) : std::numeric_limits<double>::quiet_NaN();
   using Outcome = ClusterCandidate::Outcome;
@@ -306,8 +293,8 @@ FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
       // Isolation: few other points in a ring around the cluster.
       for (int i : members) in_cluster[i] = 1;
       const double cluster_radius = 3.0 * stats.expected_sigma_m + options.points.max_object_radius_m;
-      const int around = grid.CountInRing(stats.mean, cluster_radius,
-                                          cluster_radius + options.points.isolation_radius_m, in_cluster);
+      const int around = CountInRing(grid, positions, stats.mean, cluster_radius,
+                                     cluster_radius + options.points.isolation_radius_m, in_cluster);
       for (int i : members) in_cluster[i] = 0;
       if (around > std::max(2.0, options.points.max_isolation_share * members.size())) {
         outcome = Outcome::kNotIsolated;

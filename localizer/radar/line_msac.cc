@@ -6,9 +6,10 @@
 #include <numeric>
 #include <random>
 #include <string>
-#include <unordered_map>
 
 #include <Eigen/Eigenvalues>
+
+#include "localizer/radar/features_cell_grid.h"
 
 namespace rl::radar {
 
@@ -20,53 +21,56 @@ struct Line {
   double Distance(const Eigen::Vector2d& p) const { return normal.dot(p) - rho_m; }
 };
 
-// Uniform grid over the candidate points, for sampling the second point of a pair near the first.
-class Grid {
- public:
-  Grid(const std::vector<Eigen::Vector2d>& points, const std::vector<int>& indices, double cell_m)
-      : points_(points), cell_m_(cell_m) {
-    for (int i : indices) cells_[Key(points[i])].push_back(i);
+// Active points within radius_m of points[center] (center excluded), cell by cell (x cell
+// outer, y cell inner) over the 3 x 3 cells of side radius_m around it, each cell in index order.
+void Near(const FeatureCellGrid& grid, const std::vector<Eigen::Vector2d>& points, int center,
+          double radius_m, const std::vector<char>& active, std::vector<int>* out) {
+  out->clear();
+  const Eigen::Vector2d& c = points[center];
+  const FeatureCellGrid::Cell cell = grid.CellOf(c);
+  const std::vector<int>& order = grid.order();
+  const double radius2 = radius_m * radius_m;
+  // One range per row (cells x - 1 .. x + 1), cut into its three cells.
+  int cell_begin[3][4];  // [row][column]: the positions where the cells x - 1, x, x + 1 start, and the end.
+  for (int r = 0; r < 3; ++r) {
+    const auto [begin, end] = grid.RowRange(cell.x - 1, cell.x + 1, cell.y + r - 1);
+    int k = begin;
+    for (int col = 0; col < 3; ++col) {
+      cell_begin[r][col] = k;
+      while (k < end && grid.CellAt(k).x == cell.x + col - 1) ++k;
+    }
+    cell_begin[r][3] = k;
   }
-  // Active points within radius_m of points[center] (center excluded).
-  void Near(int center, double radius_m, const std::vector<char>& active, std::vector<int>* out) const {
-    out->clear();
-    const Eigen::Vector2d& c = points_[center];
-    const int64_t cx = Cell(c.x()), cy = Cell(c.y());
-    for (int64_t dx = -1; dx <= 1; ++dx) {
-      for (int64_t dy = -1; dy <= 1; ++dy) {
-        const auto it = cells_.find(Pack(cx + dx, cy + dy));
-        if (it == cells_.end()) continue;
-        for (int j : it->second) {
-          if (j != center && active[j] && (points_[j] - c).squaredNorm() <= radius_m * radius_m) {
-            out->push_back(j);
-          }
-        }
+  for (int col = 0; col < 3; ++col) {
+    for (int r = 0; r < 3; ++r) {
+      for (int k = cell_begin[r][col]; k < cell_begin[r][col + 1]; ++k) {
+        const int j = order[k];
+        if (j != center && active[j] && (points[j] - c).squaredNorm() <= radius2) out->push_back(j);
       }
     }
   }
-
- private:
-  int64_t Cell(double v) const { return static_cast<int64_t>(std::floor(v / cell_m_)); }
-  static int64_t Pack(int64_t x, int64_t y) { return (x << 32) ^ (y & 0xffffffff); }
-  int64_t Key(const Eigen::Vector2d& p) const { return Pack(Cell(p.x()), Cell(p.y())); }
-
-  const std::vector<Eigen::Vector2d>& points_;
-  double cell_m_;
-  std::unordered_map<int64_t, std::vector<int>> cells_;
-};
+}
 
 // MSAC cost (Torr & Zisserman 2000, Eq. 7: the truncated quadratic) over points given as
-// separate coordinate arrays (vectorises).
+// separate coordinate arrays. Four partial sums: one running sum would make every point wait for
+// the previous addition (the loop ran at the latency of an add, not at its throughput).
 double MsacCost(const Line& line, const std::vector<double>& xs, const std::vector<double>& ys,
                 double threshold2) {
   const double nx = line.normal.x(), ny = line.normal.y(), rho = line.rho_m;
-  double cost = 0.0;
+  double cost[4] = {0.0, 0.0, 0.0, 0.0};
   const size_t n = xs.size();
-  for (size_t i = 0; i < n; ++i) {
-    const double d = nx * xs[i] + ny * ys[i] - rho;
-    cost += std::min(d * d, threshold2);
+  size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    for (size_t lane = 0; lane < 4; ++lane) {
+      const double d = nx * xs[i + lane] + ny * ys[i + lane] - rho;
+      cost[lane] += std::min(d * d, threshold2);
+    }
   }
-  return cost;
+  for (; i < n; ++i) {
+    const double d = nx * xs[i] + ny * ys[i] - rho;
+    cost[0] += std::min(d * d, threshold2);
+  }
+  return (cost[0] + cost[1]) + (cost[2] + cost[3]);
 }
 
 Line LineThrough(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -243,7 +247,7 @@ LineMsacResult ExtractLines(const std::vector<Eigen::Vector2d>& points,
   std::mt19937 rng(options.seed);
   std::vector<char> active(points.size(), 0);
   for (int i : remaining) active[i] = 1;
-  const Grid grid(points, remaining, options.sample_radius_m);
+  const FeatureCellGrid grid(points, &remaining, options.sample_radius_m);
   const double threshold2 = options.inlier_threshold_m * options.inlier_threshold_m;
 
   std::vector<double> xs, ys, sub_xs, sub_ys;
@@ -266,7 +270,7 @@ LineMsacResult ExtractLines(const std::vector<Eigen::Vector2d>& points,
     std::uniform_int_distribution<size_t> pick(0, remaining.size() - 1);
     for (int h = 0; h < options.max_hypotheses; ++h) {
       const int a = remaining[pick(rng)];
-      grid.Near(a, options.sample_radius_m, active, &near);
+      Near(grid, points, a, options.sample_radius_m, active, &near);
       if (near.empty()) continue;
       const int b = near[std::uniform_int_distribution<size_t>(0, near.size() - 1)(rng)];
       if ((points[b] - points[a]).squaredNorm() < 1e-12) continue;

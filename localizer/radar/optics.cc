@@ -5,33 +5,25 @@
 #include <cstdint>
 #include <functional>
 #include <iterator>
+#include <memory>
 #include <string>
 
-#include <CGAL/Fuzzy_iso_box.h>
-#include <CGAL/Kd_tree.h>
-#include <CGAL/Search_traits_2.h>
-#include <CGAL/Search_traits_adapter.h>
-#include <CGAL/Simple_cartesian.h>
-#include <CGAL/property_map.h>
+#include "localizer/radar/features_cell_grid.h"
 
 namespace rl::radar {
 
 namespace {
 
-using Kernel = CGAL::Simple_cartesian<double>;
-using CgalPoint = Kernel::Point_2;
-using BaseTraits = CGAL::Search_traits_2<Kernel>;
-// The tree stores point indices; the property map looks their coordinates up.
-using PointMap = CGAL::Pointer_property_map<CgalPoint>::type;
-using Traits = CGAL::Search_traits_adapter<int, PointMap, BaseTraits>;
-using Tree = CGAL::Kd_tree<Traits>;
-using Box = CGAL::Fuzzy_iso_box<Traits>;
-
 // numpy.around(x, 15): scikit-learn rounds core and reachability distances so; doing the same
 // makes ties (and hence the ordering) agree.
 double Around15(double x) {
   if (!std::isfinite(x)) return x;
-  return std::nearbyint(x * 1e15) / 1e15;
+  const double scaled = x * 1e15;
+  // For 0 <= scaled < 2^52, adding and subtracting 2^52 rounds to the nearest integer (ties to
+  // even) exactly as nearbyint does in the default rounding mode, without the library call.
+  constexpr double kTwo52 = 4503599627370496.0;
+  if (scaled >= 0.0 && scaled < kTwo52) return ((scaled + kTwo52) - kTwo52) / 1e15;
+  return std::nearbyint(scaled) / 1e15;
 }
 
 // Epsilon-neighbourhoods of all points: the neighbours of i are index[begin[i] .. end[i]) with
@@ -39,106 +31,91 @@ double Around15(double x) {
 // the queries ran, not by point index.
 struct Neighbourhoods {
   std::vector<int> begin, end;
-  std::vector<int> index;
-  std::vector<double> distance2_m2;
+  // Sized for the candidates (an upper bound of the neighbours) and left uninitialised beyond the
+  // rows: the filter writes every candidate before it knows whether it is a neighbour.
+  std::unique_ptr<int[]> index;
+  std::unique_ptr<double[]> distance2_m2;
+  int num_pairs = 0;
 };
 
-// An output iterator for Kd_tree::search that collects the reported point indices.
-struct IndexSink {
-  std::vector<int>* out;
-  IndexSink& operator*() { return *this; }
-  IndexSink& operator++() { return *this; }
-  IndexSink operator++(int) { return *this; }
-  IndexSink& operator=(int j) {
-    out->push_back(j);
-    return *this;
-  }
-};
-
-// One CGAL range query per occupied grid cell instead of one per point: the points of a cell of
-// side radius_m / 2 have all their neighbours inside the cell's bounding box grown by radius_m,
-// so one Fuzzy_iso_box query gives a candidate list that each point of the cell filters by its
-// exact distance. About 2x the distance tests of per-point circle queries, but 5-10x fewer tree
-// traversals, and the filter runs over contiguous coordinates.
+// The epsilon-neighbourhoods from a grid of cells of side radius_m / 2: the points of one cell
+// have all their neighbours in the 5 x 5 cells around it, i.e. in five contiguous row ranges of
+// the cell-sorted points, which each point of the cell filters by its exact distance. (A CGAL
+// Kd_tree with one box query per cell gave the same neighbourhoods; building the tree was about
+// 30 % of the instructions of a whole feature extraction, localizer/radar/README.md.)
 Neighbourhoods RangeQueries(const std::vector<Eigen::Vector2d>& points, double radius_m) {
   const int n = static_cast<int>(points.size());
-  std::vector<CgalPoint> cgal_points;
-  cgal_points.reserve(n);
-  for (const auto& p : points) cgal_points.emplace_back(p.x(), p.y());
-  std::vector<int> ids(n);
-  for (int i = 0; i < n; ++i) ids[i] = i;
-  const PointMap point_map = CGAL::make_property_map(cgal_points);
-  Tree tree(ids.begin(), ids.end(), Tree::Splitter(), Traits(point_map));
-  tree.build();
-
-  // Points grouped by cell.
-  const double cell_m = 0.5 * radius_m;
-  // Cell key: (x cell, y cell) packed into one integer (cells of +-2^31 * 0.5 m).
-  std::vector<std::pair<int64_t, int>> by_cell(n);
-  for (int i = 0; i < n; ++i) {
-    const int64_t cx = static_cast<int64_t>(std::floor(points[i].x() / cell_m));
-    const int64_t cy = static_cast<int64_t>(std::floor(points[i].y() / cell_m));
-    by_cell[i] = {static_cast<int64_t>(static_cast<uint64_t>(cx) << 32) ^ (cy & 0xffffffff), i};
+  // The cells are a hair larger than radius_m / 2 so that rounding in floor(x / cell) cannot put
+  // a neighbour at exactly radius_m three cells away.
+  const FeatureCellGrid grid(points, nullptr, 0.5 * radius_m * (1.0 + 1e-9));
+  const std::vector<int>& order = grid.order();
+  // Coordinates in grid order: the candidate ranges are contiguous.
+  std::vector<double> xs(n), ys(n);
+  for (int k = 0; k < n; ++k) {
+    xs[k] = points[order[k]].x();
+    ys[k] = points[order[k]].y();
   }
-  std::sort(by_cell.begin(), by_cell.end());
 
   Neighbourhoods nb;
   nb.begin.assign(n, 0);
   nb.end.assign(n, 0);
-  nb.index.reserve(64 * static_cast<size_t>(n));
-  nb.distance2_m2.reserve(64 * static_cast<size_t>(n));
   const double radius2 = radius_m * radius_m;
-  // The box is grown a little beyond radius_m so that rounding in the tree's box test cannot
-  // lose a point at exactly radius_m; the exact test below decides.
-  const double grow_m = radius_m * (1.0 + 1e-9);
-  std::vector<int> candidates;
-  std::vector<double> cx, cy;
-  for (size_t g = 0; g < by_cell.size();) {
-    size_t g_end = g;
-    double x0 = kInfiniteDistance, y0 = kInfiniteDistance, x1 = -kInfiniteDistance, y1 = -kInfiniteDistance;
-    while (g_end < by_cell.size() && by_cell[g_end].first == by_cell[g].first) {
-      const Eigen::Vector2d& p = points[by_cell[g_end].second];
-      x0 = std::min(x0, p.x());
-      y0 = std::min(y0, p.y());
-      x1 = std::max(x1, p.x());
-      y1 = std::max(y1, p.y());
-      ++g_end;
+  // Per occupied cell: its range in grid order and the five row ranges of its candidates. The
+  // cells are visited in key order, so the row ranges only move forward: one pair of cursors per
+  // row offset instead of binary searches.
+  struct CellRows {
+    int begin = 0, end = 0;
+    int row_begin[5] = {0, 0, 0, 0, 0}, row_end[5] = {0, 0, 0, 0, 0};
+  };
+  std::vector<CellRows> cells;
+  const std::vector<uint64_t>& keys = grid.keys();
+  int cursor_begin[5] = {0, 0, 0, 0, 0}, cursor_end[5] = {0, 0, 0, 0, 0};
+  size_t num_candidates = 0;  // Sum over the points of their candidates.
+  for (int g = 0; g < n;) {
+    CellRows c;
+    c.begin = g;
+    c.end = g;
+    while (c.end < n && keys[c.end] == keys[g]) ++c.end;
+    const FeatureCellGrid::Cell cell = grid.CellAt(g);
+    for (int r = 0; r < 5; ++r) {
+      uint64_t first = 0, last = 0;
+      if (!FeatureCellGrid::RowKeys(cell.x - 2, cell.x + 2, cell.y + r - 2, &first, &last)) continue;
+      while (cursor_begin[r] < n && keys[cursor_begin[r]] < first) ++cursor_begin[r];
+      cursor_end[r] = std::max(cursor_end[r], cursor_begin[r]);
+      while (cursor_end[r] < n && keys[cursor_end[r]] <= last) ++cursor_end[r];
+      c.row_begin[r] = cursor_begin[r];
+      c.row_end[r] = cursor_end[r];
+      num_candidates += static_cast<size_t>(c.end - c.begin) * (cursor_end[r] - cursor_begin[r]);
     }
-    candidates.clear();
-    tree.search(IndexSink{&candidates},
-                Box(CgalPoint(x0 - grow_m, y0 - grow_m), CgalPoint(x1 + grow_m, y1 + grow_m), 0.0,
-                    Traits(point_map)));
-    cx.resize(candidates.size());
-    cy.resize(candidates.size());
-    for (size_t k = 0; k < candidates.size(); ++k) {
-      cx[k] = points[candidates[k]].x();
-      cy[k] = points[candidates[k]].y();
-    }
-    for (size_t m = g; m < g_end; ++m) {
-      const int i = by_cell[m].second;
-      const double px = points[i].x(), py = points[i].y();
+    cells.push_back(c);
+    g = c.end;
+  }
+  nb.index.reset(new int[num_candidates]);
+  nb.distance2_m2.reset(new double[num_candidates]);
+  int* index_out = nb.index.get();
+  double* distance_out = nb.distance2_m2.get();
+  size_t used = 0;
+  for (const CellRows& c : cells) {
+    for (int m = c.begin; m < c.end; ++m) {
+      const int i = order[m];
+      const double px = xs[m], py = ys[m];
       // Branch-free filter: every candidate is written, the end advances only for neighbours.
-      size_t used = nb.index.size();
       nb.begin[i] = static_cast<int>(used);
-      nb.index.resize(used + candidates.size());
-      nb.distance2_m2.resize(used + candidates.size());
-      int* index_out = nb.index.data();
-      double* distance_out = nb.distance2_m2.data();
-      for (size_t k = 0; k < candidates.size(); ++k) {
-        // The same expression as (points[j] - points[i]).squaredNorm(), so that distances are
-        // bit-identical to a direct computation.
-        const double dx = cx[k] - px, dy = cy[k] - py;
-        const double d2 = dx * dx + dy * dy;
-        index_out[used] = candidates[k];
-        distance_out[used] = d2;
-        used += d2 <= radius2 ? 1 : 0;
+      for (int r = 0; r < 5; ++r) {
+        for (int k = c.row_begin[r]; k < c.row_end[r]; ++k) {
+          // The same expression as (points[j] - points[i]).squaredNorm(), so that distances are
+          // bit-identical to a direct computation.
+          const double dx = xs[k] - px, dy = ys[k] - py;
+          const double d2 = dx * dx + dy * dy;
+          index_out[used] = order[k];
+          distance_out[used] = d2;
+          used += d2 <= radius2 ? 1 : 0;
+        }
       }
-      nb.index.resize(used);
-      nb.distance2_m2.resize(used);
       nb.end[i] = static_cast<int>(used);
     }
-    g = g_end;
   }
+  nb.num_pairs = static_cast<int>(used);
   return nb;
 }
 
@@ -236,18 +213,31 @@ OpticsResult ComputeOptics(const std::vector<Eigen::Vector2d>& points, const Opt
   if (n == 0) return result;
 
   const Neighbourhoods nb = RangeQueries(points, options.max_eps_m);
-  result.num_neighbour_pairs = static_cast<int>(nb.index.size());
+  result.num_neighbour_pairs = nb.num_pairs;
 
   // Core distances: the min_samples-th smallest distance of the eps-neighbourhood (the point
   // itself counts), infinite when the neighbourhood is smaller than min_samples.
   // (sqrt is monotonic, so the k-th smallest squared distance gives the k-th smallest distance.)
-  std::vector<double> scratch;
+  // The min_samples smallest are kept sorted in `smallest` (insertion; a row's distances are
+  // mostly rejected by one comparison with the largest kept).
+  const int k_core = options.min_samples;
+  std::vector<double> smallest(k_core);
   for (int i = 0; i < n; ++i) {
     const int begin = nb.begin[i], end = nb.end[i];
-    if (end - begin < options.min_samples) continue;
-    scratch.assign(nb.distance2_m2.begin() + begin, nb.distance2_m2.begin() + end);
-    std::nth_element(scratch.begin(), scratch.begin() + (options.min_samples - 1), scratch.end());
-    result.core_distance_m[i] = Around15(std::sqrt(scratch[options.min_samples - 1]));
+    if (end - begin < k_core) continue;
+    const double* d2 = nb.distance2_m2.get();
+    int kept = 0;
+    for (int k = begin; k < end; ++k) {
+      const double v = d2[k];
+      if (kept == k_core && !(v < smallest[k_core - 1])) continue;
+      int slot = kept == k_core ? k_core - 1 : kept++;
+      while (slot > 0 && smallest[slot - 1] > v) {
+        smallest[slot] = smallest[slot - 1];
+        --slot;
+      }
+      smallest[slot] = v;
+    }
+    result.core_distance_m[i] = Around15(std::sqrt(smallest[k_core - 1]));
   }
 
   // Main loop (Ankerst et al., Fig. 5 ExpandClusterOrder / Fig. 7 OrderSeeds::update). The seed
@@ -270,7 +260,8 @@ OpticsResult ComputeOptics(const std::vector<Eigen::Vector2d>& points, const Opt
     if (core == kInfiniteDistance) continue;
     for (int k = nb.begin[p]; k < nb.end[p]; ++k) {
       const int q = nb.index[k];
-      if (processed[q]) continue;
+      // The reachability from p is at least core: nothing to do for a point reached as well.
+      if (processed[q] || reach[q] <= core) continue;
       // reachability-distance max(d, core); core is rounded already (Around15 is idempotent).
       const double d = std::sqrt(nb.distance2_m2[k]);
       const double r = d > core ? Around15(d) : core;

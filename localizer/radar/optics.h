@@ -46,10 +46,11 @@ struct OpticsResult {
   int num_neighbour_pairs = 0;            // Sum of neighbourhood sizes (work done).
 };
 
-// OPTICS on 2D points (any metric frame). The epsilon-neighbourhood queries run on a CGAL
-// Kd_tree: one Fuzzy_iso_box query per occupied cell of a max_eps/2 grid, filtered by exact
-// distance per point; the core distance is the min_samples-th smallest distance of the same
-// neighbourhood (the kNN distance whenever it is within max_eps).
+// OPTICS on 2D points (any metric frame). The epsilon-neighbourhood queries run on a sorted grid
+// of max_eps/2 cells (features_cell_grid.h): the 5 x 5 cells around a point's cell, filtered by
+// exact distance per point (this replaced a CGAL Kd_tree whose build cost more than the queries;
+// the neighbourhoods are the same). The core distance is the min_samples-th smallest distance of
+// the same neighbourhood (the kNN distance whenever it is within max_eps).
 OpticsResult ComputeOptics(const std::vector<Eigen::Vector2d>& points, const OpticsOptions& options);
 
 struct XiOptions {

@@ -80,6 +80,41 @@ TEST(Optics, SeparatesDenseAndSparseClustersWithXi) {
   }
 }
 
+// The grid neighbourhoods against brute force: points on a lattice of max_eps spacing (pairs
+// at exactly max_eps), a dense blob, negative coordinates and two points 1e7 m away (beyond the
+// grid's clamped cell range), where the core distance is recomputed from all pairwise distances.
+TEST(Optics, GridNeighbourhoodsEqualBruteForce) {
+  std::vector<Eigen::Vector2d> points;
+  for (int i = -3; i <= 3; ++i) {
+    for (int j = -3; j <= 3; ++j) points.emplace_back(1.0 * i, 1.0 * j);
+  }
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.4);
+  for (int i = 0; i < 300; ++i) points.emplace_back(-20.0 + noise(rng), 5.0 + noise(rng));
+  points.emplace_back(1e7, -1e7);
+  points.emplace_back(1e7 + 0.5, -1e7);
+  OpticsOptions options;
+  const OpticsResult optics = ComputeOptics(points, options);
+  int pairs = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    std::vector<double> d;
+    for (size_t j = 0; j < points.size(); ++j) {
+      const double dij = (points[j] - points[i]).norm();
+      if (dij <= options.max_eps_m) d.push_back(dij);
+    }
+    pairs += static_cast<int>(d.size());
+    std::sort(d.begin(), d.end());
+    const double core = static_cast<int>(d.size()) >= options.min_samples ? d[options.min_samples - 1]
+                                                                           : kInfiniteDistance;
+    if (std::isinf(core)) {
+      EXPECT_TRUE(std::isinf(optics.core_distance_m[i])) << i;
+    } else {
+      EXPECT_NEAR(optics.core_distance_m[i], core, 1e-12) << i;
+    }
+  }
+  EXPECT_EQ(optics.num_neighbour_pairs, pairs);
+}
+
 TEST(Optics, IsolatedPointsAreUnreachableAndNotCore) {
   const std::vector<Eigen::Vector2d> points = {{0, 0}, {10, 0}, {20, 0}};
   const OpticsResult optics = ComputeOptics(points, OpticsOptions{});
