@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <set>
 
 #include <Eigen/Dense>
@@ -210,15 +211,7 @@ class Merger {
     ++report_->landmarks_examined;
     RL_ASSIGN_OR_RETURN(const auto pending_geom, PendingFor(landmark_id, false));
     RL_ASSIGN_OR_RETURN(std::vector<ObsRow> rows, LoadObservations(landmark_id, pending_geom.first));
-    double last_positive = lm.evidence.last_seen.seconds;
-    {
-      RL_ASSIGN_OR_RETURN(Statement * s, c_->Prepare(
-          "SELECT coalesce(max(last_seen_unix_s), 0) FROM fleet_observations WHERE landmark_id = ?1"));
-      s->Bind(1, landmark_id);
-      RL_ASSIGN_OR_RETURN(const bool r, s->Step());
-      if (r) last_positive = std::max(last_positive, s->Double(0));
-      s->Reset();
-    }
+    RL_ASSIGN_OR_RETURN(const double last_positive, LastPositive(lm));
     if (!rows.empty() && !IsLinearClass(lm.landmark_class)) {
       RL_RETURN_IF_ERROR(FuseLandmark(lm, rows, pending_geom.first, auto_apply));
     }
@@ -455,9 +448,118 @@ class Merger {
         ids.push_back(m->id);
       }
       RL_RETURN_IF_ERROR(FillAddition(cls, members, &change));
+      const LatLon at{change.after().geometry_wgs84(0).lat_deg(), change.after().geometry_wgs84(0).lon_deg()};
+      RL_ASSIGN_OR_RETURN(const std::optional<Landmark> moved, MissedLandmarkNear(cls, at));
+      if (moved) {
+        RL_RETURN_IF_ERROR(ProposeMoveTo(*moved, members, seqs, ids));
+        continue;
+      }
       RL_ASSIGN_OR_RETURN(const int64_t id, Save(0, change, seqs));
       RL_RETURN_IF_ERROR(SetChangeId(c_, "fleet_candidates", ids, id));
     }
+    return Status::Ok();
+  }
+
+  // The latest time the fleet or the map's own evidence saw landmark `lm`.
+  StatusOr<double> LastPositive(const Landmark& lm) {
+    double last = lm.evidence.last_seen.seconds;
+    RL_ASSIGN_OR_RETURN(Statement * s, c_->Prepare(
+        "SELECT coalesce(max(last_seen_unix_s), 0) FROM fleet_observations WHERE landmark_id = ?1"));
+    s->Bind(1, lm.id.value());
+    RL_ASSIGN_OR_RETURN(const bool r, s->Step());
+    if (r) last = std::max(last, s->Double(0));
+    s->Reset();
+    return last;
+  }
+
+  // The nearest active point landmark of class `cls` within moved_search_radius_m of `p` that
+  // drives missed since it was last seen and that has no pending geometry change: where a new
+  // cluster stands next to it, it was moved (MergeOptions::moved_search_radius_m).
+  StatusOr<std::optional<Landmark>> MissedLandmarkNear(LandmarkClass cls, const LatLon& p) {
+    const double r = o_.moved_search_radius_m;
+    if (!(r > 0.0)) return std::optional<Landmark>();
+    const LocalEnFrame frame(p);
+    const LatLon lo = frame.ToLatLon(Eigen::Vector2d(-r, -r));
+    const LatLon hi = frame.ToLatLon(Eigen::Vector2d(r, r));
+    LandmarkQuery q;
+    q.bbox = GeoBox{lo.lon_deg, lo.lat_deg, hi.lon_deg, hi.lat_deg};
+    q.classes = {cls};
+    q.max_results = 64;
+    RL_ASSIGN_OR_RETURN(const LandmarkList list, map_.QueryLandmarks(q));
+    std::optional<Landmark> best;
+    double best_m = r;
+    for (const Landmark& l : list.landmarks) {
+      if (l.geometry_wgs84.size() != 1 || l.state != LandmarkState::kActive || moved_this_pass_.count(l.id.value())) {
+        continue;
+      }
+      const double d = frame.ToEn(l.geometry_wgs84[0]).norm();
+      if (d > best_m) continue;
+      RL_ASSIGN_OR_RETURN(const auto pending_geom, PendingFor(l.id.value(), false));
+      if (pending_geom.first != 0) continue;
+      RL_ASSIGN_OR_RETURN(const double last_positive, LastPositive(l));
+      RL_ASSIGN_OR_RETURN(Statement * s, c_->Prepare(
+          "SELECT count(DISTINCT b.drive_id) FROM fleet_negative n JOIN observation_batches b "
+          "ON b.rowid = n.batch_seq WHERE n.landmark_id = ?1 AND n.last_checked_unix_s > ?2"));
+      s->Bind(1, l.id.value()).Bind(2, last_positive);
+      RL_ASSIGN_OR_RETURN(const bool row, s->Step());
+      const int64_t drives = row ? s->Int(0) : 0;
+      s->Reset();
+      if (drives < o_.min_moved_negative_drives) continue;
+      best = l;
+      best_m = d;
+    }
+    return best;
+  }
+
+  // A move of `lm` to the fused position of the candidate cluster `members` (pending review);
+  // a pending retirement of `lm` is withdrawn in its favour.
+  Status ProposeMoveTo(const Landmark& lm, const std::vector<const ObsRow*>& members,
+                       const std::vector<int64_t>& seqs, const std::vector<int64_t>& candidate_ids) {
+    const LocalEnFrame frame(lm.geometry_wgs84[0]);
+    std::vector<PointObservation> obs;
+    for (const ObsRow* m : members) obs.push_back({frame.ToEn(m->position), m->cov});
+    const FusionResult fused = FusePoints(obs, std::nullopt, o_.fusion);
+    std::vector<const ObsRow*> inliers;
+    for (size_t i = 0; i < members.size(); ++i) {
+      if (fused.weights[i] > 0) inliers.push_back(members[i]);
+    }
+    Landmark after = lm;
+    after.geometry_wgs84 = {frame.ToLatLon(fused.mean_en_m)};
+    after.covariance_en_m2 = Floor(fused.cov_en_m2, o_.min_sigma_m);
+    std::set<std::string> drives(after.provenance.drive_ids.begin(), after.provenance.drive_ids.end());
+    for (const ObsRow* m : inliers) {
+      after.evidence.observation_count += m->detections;
+      after.evidence.last_seen.seconds = std::max(after.evidence.last_seen.seconds, m->last_seen);
+      if (drives.insert(m->drive_id).second) after.provenance.drive_ids.push_back(m->drive_id);
+    }
+    proto::v1::Change change;
+    change.set_kind(proto::v1::CHANGE_KIND_MOVE);
+    change.set_status(proto::v1::CHANGE_STATUS_PENDING);
+    change.set_landmark_id(lm.id.value());
+    ToProto(lm, change.mutable_before());
+    ToProto(after, change.mutable_after());
+    FillEvidence(inliers, fused.mean_en_m.norm(), change.mutable_evidence());
+    RL_ASSIGN_OR_RETURN(const int64_t id, Save(0, change, seqs));
+    RL_RETURN_IF_ERROR(SetChangeId(c_, "fleet_candidates", candidate_ids, id));
+    moved_this_pass_.insert(lm.id.value());
+    // The misses at the old place are the move's evidence; they do not count against the
+    // landmark at its new place.
+    RL_ASSIGN_OR_RETURN(const auto retire, PendingFor(lm.id.value(), true));
+    {
+      RL_ASSIGN_OR_RETURN(Statement * u, c_->Prepare(
+          "UPDATE fleet_negative SET change_id = ?1 WHERE landmark_id = ?2 AND "
+          "(change_id IS NULL OR change_id = ?3)"));
+      u->Reset().Bind(1, id).Bind(2, lm.id.value()).Bind(3, retire.first);
+      RL_RETURN_IF_ERROR(u->Run());
+    }
+    if (retire.first == 0) return Status::Ok();
+    RL_ASSIGN_OR_RETURN(proto::v1::Change r, review_rows::Load(c_, retire.first));
+    r.set_status(proto::v1::CHANGE_STATUS_REJECTED);
+    RL_RETURN_IF_ERROR(review_rows::Update(c_, r, {}));
+    const std::string comment = "withdrawn: moved (change " + std::to_string(id) + ")";
+    RL_RETURN_IF_ERROR(review_rows::InsertDecision(c_, retire.first, proto::v1::VERDICT_REJECT, o_.author,
+                                                   comment, now_, 0));
+    ++report_->proposals_withdrawn;
     return Status::Ok();
   }
 
@@ -553,6 +655,7 @@ class Merger {
     return false;
   }
 
+  std::set<int64_t> moved_this_pass_;  // Landmarks given a move from candidates in this pass.
   MapStore& map_;
   Connection* c_;
   const MergeOptions& o_;

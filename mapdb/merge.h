@@ -30,6 +30,13 @@ struct MergeOptions {
   // A candidate this close to an active landmark of its class is that landmark (an association
   // the vehicle missed), not a new one.
   double existing_landmark_radius_m = 1.0;
+  // A new-landmark cluster within this radius of an active landmark of its class that drives
+  // missed where the map has it (negative evidence from at least min_moved_negative_drives
+  // drives since it was last seen) is that landmark moved: a move is proposed instead of an add
+  // (and a pending retirement of it withdrawn). 0: off. Larger: a truly new landmark next to a
+  // vanished one is taken for a move of it.
+  double moved_search_radius_m = 3.5;
+  int min_moved_negative_drives = 1;
   // Retirement: P(exists) below this, misses from this many drives, spread over this long.
   double retire_below_probability = 0.05;
   int min_negative_drives = 3;

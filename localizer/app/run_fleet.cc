@@ -60,8 +60,16 @@ void FleetLink::Enqueue(std::vector<proto::v1::ObservationBatch> batches, std::o
 
 void FleetLink::AddObservations(const slam::ObservationBatch& batch) {
   if (!reporter_) return;
+  const bool lidar = batch.source == slam::MeasurementSource::kLidar;
+  if (!lidar && batch.source != slam::MeasurementSource::kRadar) return;  // Camera: lane markings.
+  auto& surfaces = lidar ? pending_lidar_surfaces_ : pending_radar_surfaces_;
   for (const slam::Observation& o : batch.observations) {
-    if (o.kind == ObservationKind::kPoint) pending_detections_in_vehicle_.push_back(o.p0_in_vehicle);
+    if (o.kind == ObservationKind::kPoint) {
+      pending_detections_in_vehicle_.push_back(o.p0_in_vehicle);
+      surfaces.push_back({o.p0_in_vehicle, o.p0_in_vehicle});
+    } else {
+      surfaces.push_back({o.p0_in_vehicle, o.p1_in_vehicle});
+    }
   }
 }
 
@@ -75,10 +83,17 @@ void FleetLink::OnCycle(double t_s, const std::optional<slam::GraphLocalizer::Ou
     ++map_updates_;
   }
   if (!reporter_) return;
-  if (out && out->from_graph) reporter_->AddPose(t_s, out->pose.T_map_vehicle, out->pose.covariance);
-  // Detections of the last cycle (at most one period old) placed with the pose at t_s.
-  if (out) reporter_->AddDetections(out->pose.T_map_vehicle, pending_detections_in_vehicle_);
+  // Detections and surfaces of the last cycle (at most one period old) placed with the pose at
+  // t_s, before the pose's view check, which looks for surfaces behind the map landmarks.
+  if (out) {
+    reporter_->AddDetections(out->pose.T_map_vehicle, pending_detections_in_vehicle_);
+    reporter_->AddObservedSurfaces(t_s, out->pose.T_map_vehicle, pending_lidar_surfaces_, /*lidar=*/true);
+    reporter_->AddObservedSurfaces(t_s, out->pose.T_map_vehicle, pending_radar_surfaces_, /*lidar=*/false);
+  }
   pending_detections_in_vehicle_.clear();
+  pending_lidar_surfaces_.clear();
+  pending_radar_surfaces_.clear();
+  if (out && out->from_graph) reporter_->AddPose(t_s, out->pose.T_map_vehicle, out->pose.covariance);
   if (!reporter_->Due(t_s)) return;  // Landmarks() copies every state: only when a batch is due.
   auto due = reporter_->Collect(t_s, localizer.Landmarks(), map_->MapRevision(), /*final=*/false);
   if (!due.empty()) Enqueue(std::move(due), progress);
@@ -139,6 +154,7 @@ json::Value FleetLink::SummaryJson() const {
     up["negative"] = c.negative;
     up["candidates_without_class"] = c.candidates_without_class;
     up["view_samples"] = c.view_samples;
+    up["views_without_free_space"] = c.views_without_free_space;
     up["queued_from_earlier_runs"] = queued_before_start_;
     up["enqueue_failures"] = enqueue_failures_;
     up["sent"] = final_upload_.sent;

@@ -70,6 +70,7 @@ class FleetLink {
   std::unique_ptr<ObservationReporter> reporter_;
   std::unique_ptr<client::ObservationUploader> uploader_;
   std::vector<Eigen::Vector2d> pending_detections_in_vehicle_;
+  std::vector<ObservationReporter::SurfaceInVehicle> pending_lidar_surfaces_, pending_radar_surfaces_;
   int64_t enqueue_failures_ = 0;
   int64_t map_updates_ = 0;
   bool flushed_ = false;

@@ -96,6 +96,7 @@ Status ObservationReportOptions::Validate() const {
       !(settle_s >= 0.0) || !(seen_radius_m >= 0.0) || !positive(max_pose_sigma_m) || !positive(range_fraction) ||
       range_fraction > 1.0 || !(fov_margin_rad >= 0.0) || !(min_range_m >= 0.0) ||
       !(lidar_detections_per_s >= 0.0) || !(radar_detections_per_s >= 0.0) ||
+      !positive(free_space_window_s) || !(free_space_beyond_m >= 0.0) || !(free_space_point_tolerance_m >= 0.0) ||
       !std::isfinite(unix_offset_s) || min_candidate_observations < 1 || !(map_model_sigma_m >= 0.0) ||
       !positive(map_default_sigma_m)) {
     return InvalidArgumentError("observation report options out of range");
@@ -181,8 +182,43 @@ bool ObservationReporter::Occluded(const Eigen::Vector2d& from, const Eigen::Vec
   return false;
 }
 
+bool ObservationReporter::SeenThrough(const Eigen::Vector2d& origin, const Eigen::Vector2d& target,
+                                      bool lidar) const {
+  const Eigen::Vector2d ray = target - origin;
+  const double range_m = ray.norm();
+  if (!(range_m > 0.0)) return false;
+  const Eigen::Vector2d dir = ray / range_m;
+  const Eigen::Vector2d normal(-dir.y(), dir.x());
+  const double min_along_m = range_m + options_.free_space_beyond_m;
+  for (const ObservedSurface& s : surfaces_) {
+    if (s.lidar != lidar) continue;
+    const Eigen::Vector2d a = s.a_m - origin, b = s.b_m - origin;
+    const double na = normal.dot(a), nb = normal.dot(b);
+    if ((s.a_m - s.b_m).squaredNorm() < 1e-12) {
+      // A point: on the line of sight (within the tolerance), beyond the landmark.
+      if (std::abs(na) <= options_.free_space_point_tolerance_m && dir.dot(a) >= min_along_m) return true;
+      continue;
+    }
+    // A segment: where it crosses the line of sight (the ray extended past the landmark).
+    if ((na > 0.0 && nb > 0.0) || (na < 0.0 && nb < 0.0) || na == nb) continue;
+    const double f = na / (na - nb);
+    if (dir.dot(a + f * (b - a)) >= min_along_m) return true;
+  }
+  return false;
+}
+
+void ObservationReporter::AddObservedSurfaces(double t_s, const SE2& T_map_vehicle,
+                                              const std::vector<SurfaceInVehicle>& surfaces, bool lidar) {
+  while (!surfaces_.empty() && surfaces_.front().t_s < t_s - options_.free_space_window_s) surfaces_.pop_front();
+  for (const SurfaceInVehicle& v : surfaces) {
+    const Eigen::Vector2d a = T_map_vehicle * v.a, b = T_map_vehicle * v.b;
+    if (a.allFinite() && b.allFinite()) surfaces_.push_back({t_s, a, b, lidar});
+  }
+}
+
 void ObservationReporter::CheckView(double t_s, const SE2& T_map_vehicle) {
   ++counts_.view_samples;
+  while (!surfaces_.empty() && surfaces_.front().t_s < t_s - options_.free_space_window_s) surfaces_.pop_front();
   const double dt = options_.view_sample_interval_s;
   std::map<int, double> expected;  // Landmark index -> expected detections at this pose.
   for (const ViewSensor& sensor : sensors_) {
@@ -204,6 +240,10 @@ void ObservationReporter::CheckView(double t_s, const SE2& T_map_vehicle) {
           if (r < options_.min_range_m || r > range_m) continue;
           if (sensor.fov_rad < 2.0 * M_PI && std::abs(std::atan2(p_sensor.y(), p_sensor.x())) > half_fov) continue;
           if (Occluded(origin, map_[i].points_m[0])) continue;
+          if (options_.require_free_space && !SeenThrough(origin, map_[i].points_m[0], sensor.lidar)) {
+            ++counts_.views_without_free_space;
+            continue;
+          }
           // Radars overlap: a landmark in view of two radars is not twice as likely detected.
           double& e = expected[i];
           e = std::max(e, rate * dt);

@@ -7,8 +7,10 @@
 //     (WGS84) and covariance (east/north, m^2), detections, first/last seen;
 //   - candidates: a confirmed landmark state of a known class that matched no map landmark;
 //   - negative evidence: a point map landmark (pole, tree, corner) that was in the field of view
-//     and range of a sensor at some pose, not occluded by a map wall, fence or guard rail, and
-//     that no landmark state was associated to and no detection or state lies near (seen_radius_m).
+//     and range of a sensor at some pose, not occluded by a map wall, fence or guard rail, with
+//     the sensor's beam shown to have passed its place (require_free_space: a surface that sensor
+//     observed lies beyond it on the line of sight), and that no landmark state was associated
+//     to and no detection or state lies near (seen_radius_m).
 // Each landmark state is reported once, when it has not been seen for settle_s (its estimate has
 // left the sliding window) or at the end of the drive. Negative evidence is reported per pass
 // (a run of poses with the landmark in view) once the pass ended settle_s ago.
@@ -18,6 +20,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <map>
 #include <set>
@@ -59,6 +62,18 @@ struct ObservationReportOptions {
   // A map landmark with any landmark state within this distance was detected, associated or
   // not (an ambiguous association is no evidence of absence).
   double seen_radius_m = 1.0;
+  // A landmark counts as in view of a sensor only when the sensor saw through its place: a
+  // surface it observed within free_space_window_s (a line, or a point within
+  // free_space_point_tolerance_m of the line of sight) lies on the line of sight at least
+  // free_space_beyond_m beyond the landmark (occupancy mapping: a miss is evidence only along a
+  // ray that was traced; Thrun, Burgard, Fox, "Probabilistic Robotics", 2005, ch. 9). Without it
+  // objects the map does not hold (parked cars, traffic, missing walls) make nearly every miss
+  // (a fleet experiment: 96 of 97 records were for landmarks still there, mostly corners 30-36 m
+  // away behind parked cars). A landmark with nothing observed behind it gives no evidence.
+  bool require_free_space = true;
+  double free_space_window_s = 1.0;
+  double free_space_beyond_m = 0.5;
+  double free_space_point_tolerance_m = 0.3;
   // Expected associations per second in view, by sensor type (the sensor model's prediction
   // behind NegativeEvidence.expected_detections; the merge reads P(miss | present) =
   // exp(-expected_detections)).
@@ -99,6 +114,7 @@ struct ObservationReportCounts {
   int64_t negative = 0;
   int64_t candidates_without_class = 0;  // Not reported: the server needs a class.
   int64_t view_samples = 0;              // Poses checked for negative evidence.
+  int64_t views_without_free_space = 0;  // Landmark views dropped: nothing observed behind it.
   int64_t map_prior_removed = 0;         // Associated points reported without their map prior.
 };
 
@@ -116,6 +132,13 @@ class ObservationReporter {
   // Point detections of any sensor (vehicle frame) at a pose: a map landmark with a detection
   // within seen_radius_m was seen, whether or not the localizer associated it.
   void AddDetections(const SE2& T_map_vehicle, const std::vector<Eigen::Vector2d>& points_in_vehicle);
+  // Surfaces a sensor observed at drive time t_s (vehicle frame; a point has a == b): the free
+  // space evidence of require_free_space. lidar: from the lidar, else from a radar.
+  struct SurfaceInVehicle {
+    Eigen::Vector2d a = Eigen::Vector2d::Zero(), b = Eigen::Vector2d::Zero();
+  };
+  void AddObservedSurfaces(double t_s, const SE2& T_map_vehicle, const std::vector<SurfaceInVehicle>& surfaces,
+                           bool lidar);
   // The batches due at drive time t_s given the localizer's landmark states now; with final,
   // everything not yet reported. map_revision is the map's revision the vehicle holds.
   bool Due(double t_s) const { return have_window_start_ && t_s - window_start_s_ >= options_.batch_interval_s; }
@@ -136,6 +159,7 @@ class ObservationReporter {
   };
   void CheckView(double t_s, const SE2& T_map_vehicle);
   bool Occluded(const Eigen::Vector2d& from, const Eigen::Vector2d& to) const;
+  bool SeenThrough(const Eigen::Vector2d& origin, const Eigen::Vector2d& target, bool lidar) const;
   void MarkSeenNear(const Eigen::Vector2d& p_m);
   std::pair<int64_t, int64_t> CellOf(const Eigen::Vector2d& p) const;
   bool AddAssociated(const slam::LandmarkState& s, int num_detections, proto::v1::ObservationBatch* b);
@@ -154,6 +178,12 @@ class ObservationReporter {
   std::map<int, Pass> passes_;           // Map landmark index -> its pass in progress.
   std::set<std::string> associated_map_ids_;  // Map landmarks some state was associated to.
   std::set<int> seen_near_state_;        // Map landmark indices with a detection or state near.
+  struct ObservedSurface {
+    double t_s = 0.0;
+    Eigen::Vector2d a_m, b_m;            // Frame m; a point has a == b.
+    bool lidar = false;
+  };
+  std::deque<ObservedSurface> surfaces_;  // The last free_space_window_s, oldest first.
   std::set<slam::LandmarkStateId> reported_;
   std::map<slam::LandmarkStateId, int> reported_detections_;  // Associated: detections reported.
 

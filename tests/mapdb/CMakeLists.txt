@@ -9,5 +9,7 @@ add_dependencies(mapdb_mapctl_test mapctl)
 rl_add_test(mapdb_merge_test SOURCES merge_test.cc
             LIBS rl_fleet_test_helpers rl_mapdb_test_helpers)
 add_dependencies(mapdb_merge_test mapctl)
+rl_add_test(mapdb_merge_move_test SOURCES merge_move_test.cc
+            LIBS rl_fleet_test_helpers rl_mapdb_test_helpers)
 rl_add_test(mapdb_sqlite_clustered_store_test SOURCES sqlite_clustered_store_test.cc
             LIBS rl_mapdb_test_helpers SQLite::SQLite3)

@@ -15,6 +15,9 @@ if(TARGET rl_client AND TARGET rl_mapdb)
   rl_add_test(app_observation_map_prior_test
     SOURCES observation_map_prior_test.cc ${CMAKE_SOURCE_DIR}/localizer/app/run_observations.cc
     LIBS rl_client rl_mapdb rl_slam rl_common)
+  rl_add_test(app_observation_free_space_test
+    SOURCES observation_free_space_test.cc ${CMAKE_SOURCE_DIR}/localizer/app/run_observations.cc
+    LIBS rl_client rl_mapdb rl_slam rl_common)
   # The MRCLAM fleet experiment (deploy/experiments/mrclam_merge.sh) on the real drives.
   rl_add_test(app_mrclam_merge_test
     SOURCES mrclam_merge_test.cc

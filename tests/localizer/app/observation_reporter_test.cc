@@ -30,6 +30,8 @@ class ObservationReporterTest : public ::testing::Test {
     options_.vehicle_id = "car-1";
     options_.drive_id = "drive-7";
     options_.unix_offset_s = 1.7e9;
+    // The view geometry on its own; the free-space evidence: observation_free_space_test.cc.
+    options_.require_free_space = false;
   }
 
   // A lidar of 60 m range on the roof, looking all around.
