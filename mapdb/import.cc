@@ -166,10 +166,15 @@ StatusOr<ImportReport> WriteParsedMap(const ParsedMap& parsed, MapStore* store,
                      [](const auto& a, const auto& b) { return a.first < b.first; });
     for (size_t i = 0; i < keyed.size(); ++i) unique[i] = keyed[i].second;
   }
+  size_t batch_size = options.batch_size;
+  if (options.one_batch_into_empty_store) {
+    RL_ASSIGN_OR_RETURN(const MapInfo info, store->GetMapInfo());
+    if (info.total_landmark_rows == 0) batch_size = std::max<size_t>(1, unique.size());
+  }
   ImportProgress progress;
   progress.landmarks_total = static_cast<int64_t>(unique.size());
-  for (size_t start = 0; start < unique.size(); start += options.batch_size) {
-    const size_t end = std::min(unique.size(), start + options.batch_size);
+  for (size_t start = 0; start < unique.size(); start += batch_size) {
+    const size_t end = std::min(unique.size(), start + batch_size);
     EditBatch batch;
     batch.author = author;
     batch.comment = "import of " + (unique.empty() ? std::string() : unique[0]->provenance.dataset);
@@ -198,10 +203,9 @@ StatusOr<ImportReport> ImportMapFile(const std::string& path, MapStore* store,
   ss << in.rdbuf();
   if (in.bad()) return DataLossError("cannot read '" + path + "'");
   const std::string text = ss.str();
-  RL_ASSIGN_OR_RETURN(const ParsedMap parsed, ParseMapDocument(text, path, options));
-  ParsedMap named = parsed;
-  for (Landmark& l : named.landmarks) l.provenance.dataset = Basename(path);
-  return WriteParsedMap(named, store, options, "mapctl import");
+  RL_ASSIGN_OR_RETURN(ParsedMap parsed, ParseMapDocument(text, path, options));
+  for (Landmark& l : parsed.landmarks) l.provenance.dataset = Basename(path);
+  return WriteParsedMap(parsed, store, options, "mapctl import");
 }
 
 }  // namespace rl::mapdb

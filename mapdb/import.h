@@ -35,6 +35,12 @@ struct ImportOptions {
   // Landmarks per transaction. Each batch that changes something is one map revision; larger
   // batches import faster, smaller ones hold the write lock for less time.
   size_t batch_size = 100000;
+  // An import into an empty store (no landmark rows) is one batch whatever batch_size says: one
+  // transaction and revision, which SqliteMapStore writes as a bulk load (indexes built after
+  // the rows, adds logged per tile). In batches, every batch after the first inserts its source
+  // ids into the whole map's source-id index in random order and rewrites most of its pages, so
+  // the import time would grow with the square of the map size (mapdb/README.md, "Figures").
+  bool one_batch_into_empty_store = true;
   // A building vertex is a corner when the outline turns by at least this much there; smaller
   // turns (digitising noise, curved facades) join the adjacent edges into one wall.
   double min_corner_turn_deg = 20.0;

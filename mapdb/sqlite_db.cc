@@ -9,6 +9,12 @@ Statement& Statement::Reset() {
   return *this;
 }
 
+Statement& Statement::ResetForRebind() {
+  sqlite3_reset(stmt_);
+  bind_error_ = false;
+  return *this;
+}
+
 #define RL_SQLITE_BIND(call)                                     \
   do {                                                           \
     if ((call) != SQLITE_OK && !bind_error_) {                   \
@@ -32,6 +38,15 @@ Statement& Statement::Bind(int index, std::string_view text) {
 }
 Statement& Statement::BindBlob(int index, const void* data, size_t size) {
   RL_SQLITE_BIND(sqlite3_bind_blob(stmt_, index, data, static_cast<int>(size), SQLITE_TRANSIENT));
+  return *this;
+}
+Statement& Statement::BindTextNoCopy(int index, std::string_view text) {
+  RL_SQLITE_BIND(sqlite3_bind_text(stmt_, index, text.data(), static_cast<int>(text.size()),
+                                   SQLITE_STATIC));
+  return *this;
+}
+Statement& Statement::BindBlobNoCopy(int index, const void* data, size_t size) {
+  RL_SQLITE_BIND(sqlite3_bind_blob(stmt_, index, data, static_cast<int>(size), SQLITE_STATIC));
   return *this;
 }
 Statement& Statement::BindNull(int index) {
@@ -79,6 +94,14 @@ std::string_view Statement::Blob(int col) const {
 
 StatusOr<std::unique_ptr<Connection>> Connection::Open(const std::string& path, bool read_only,
                                                        bool create) {
+  // No allocation statistics: with them every SQLite allocation takes a process-wide mutex
+  // (~3 % of a bulk import). Only possible before SQLite initialises; if something else in the
+  // process initialised it first, the call fails and changes nothing.
+  static const bool kMemStatusOff = [] {
+    sqlite3_config(SQLITE_CONFIG_MEMSTATUS, 0);
+    return true;
+  }();
+  (void)kMemStatusOff;
   sqlite3* db = nullptr;
   int flags = SQLITE_OPEN_NOMUTEX;  // The store serialises use of each connection itself.
   flags |= read_only ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;

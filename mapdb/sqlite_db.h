@@ -22,10 +22,17 @@ class Statement {
 
   // Resets and clears bindings; call before binding a new set of parameters.
   Statement& Reset();
+  // Resets and keeps the bindings: for a hot statement whose every parameter is bound again
+  // before each step (clearing them costs ~4 % of a bulk import).
+  Statement& ResetForRebind();
   Statement& Bind(int index, int64_t v);
   Statement& Bind(int index, double v);
   Statement& Bind(int index, std::string_view text);
   Statement& BindBlob(int index, const void* data, size_t size);
+  // Without a copy: the bytes must stay valid and unchanged until the statement is stepped to
+  // completion and reset (or bound again).
+  Statement& BindTextNoCopy(int index, std::string_view text);
+  Statement& BindBlobNoCopy(int index, const void* data, size_t size);
   Statement& BindNull(int index);
 
   // Steps once: true with a row, false when done. The error names the SQL.

@@ -219,8 +219,11 @@ StatusOr<LandmarkList> SqliteMapStore::QueryLandmarks(const LandmarkQuery& q) co
   int64_t class_mask = 0;
   for (LandmarkClass c : q.classes) class_mask |= int64_t{1} << static_cast<int>(c);
   if (q.classes.empty()) class_mask = (int64_t{1} << kNumLandmarkClasses) - 1;
-  // Points lie in their master tile: the rows of the tiles covering the box (one key range
-  // each). A box of more tiles than this is read as one scan of the whole table instead.
+  // A point, and a polyline that stays inside its master tile, lies in its master tile: the
+  // rows of the tiles covering the box (one key range each). A box of more tiles than this is
+  // read as one scan of the whole table instead. The polylines that leave their master tile
+  // come from the R*Tree (schema version 5; files written before it also have the others there,
+  // and the answer drops the duplicates).
   constexpr size_t kMaxTileRanges = 4096;
   const StatusOr<std::vector<TileId>> covering = tiling_.TilesCovering(q.bbox, kMaxTileRanges);
   if (!covering.ok() && covering.status().code() != Status::Code::kResourceExhausted) {
@@ -247,7 +250,7 @@ StatusOr<LandmarkList> SqliteMapStore::QueryLandmarks(const LandmarkQuery& q) co
     }
   };
   const std::string filter =
-      " ((1 << l.class) & ?5) != 0 AND (?6 OR l.state = 0) AND length(l.geometry) = 16";
+      " ((1 << l.class) & ?5) != 0 AND (?6 OR l.state = 0)";
   if (covering.ok()) {
     RL_ASSIGN_OR_RETURN(Statement * s,
                         c->Prepare(std::string("SELECT ") + sqlite::kLandmarkColumnsAliased +
@@ -270,14 +273,16 @@ StatusOr<LandmarkList> SqliteMapStore::QueryLandmarks(const LandmarkQuery& q) co
       c->Prepare(std::string("SELECT ") + sqlite::kLandmarkColumnsAliased +
                  " FROM landmark_rtree r JOIN landmarks l ON l.id = r.id"
                  " WHERE r.max_lon >= ?1 AND r.min_lon <= ?3 AND r.max_lat >= ?2 AND"
-                 " r.min_lat <= ?4 AND ((1 << l.class) & ?5) != 0 AND (?6 OR l.state = 0)"
-                 " AND length(l.geometry) > 16"));
+                 " r.min_lat <= ?4 AND ((1 << l.class) & ?5) != 0 AND (?6 OR l.state = 0)"));
   s->Bind(1, q.bbox.min_lon_deg).Bind(2, q.bbox.min_lat_deg).Bind(3, q.bbox.max_lon_deg);
   s->Bind(4, q.bbox.max_lat_deg).Bind(5, class_mask).Bind(6, int64_t{q.include_inactive ? 1 : 0});
   RL_RETURN_IF_ERROR(collect(s));
   RL_RETURN_IF_ERROR(tx->Commit());
   std::sort(found.begin(), found.end(),
             [](const Landmark& a, const Landmark& b) { return a.id < b.id; });
+  found.erase(std::unique(found.begin(), found.end(),
+                          [](const Landmark& a, const Landmark& b) { return a.id == b.id; }),
+              found.end());
   if (found.size() > q.max_results) {
     found.resize(q.max_results);
     list.truncated = true;
@@ -357,7 +362,8 @@ StatusOr<TileChanges> SqliteMapStore::GetTileChanges(TileId id, Revision since) 
   out.since_revision = since;
   RL_ASSIGN_OR_RETURN(out.to_revision, internal::ReadTileRevision(c, id));
   // Per landmark: present in the tile before its first change after `since` (old_tile) and
-  // after its last one (new_tile). See the change_log comment in sqlite_schema.cc.
+  // after its last one (new_tile). See the change_log and tile_bulk_adds
+  // comments in sqlite_schema.cc.
   struct Span {
     int64_t first_revision = INT64_MAX, last_revision = -1;
     bool was_present = false, is_present = false;
@@ -365,25 +371,37 @@ StatusOr<TileChanges> SqliteMapStore::GetTileChanges(TileId id, Revision since) 
   std::map<int64_t, Span> spans;
   RL_ASSIGN_OR_RETURN(
       Statement * s,
-      c->Prepare("SELECT landmark_id, revision, old_tile, new_tile FROM change_log"
+      c->Prepare("SELECT landmark_id, revision, old_tile, new_tile FROM landmark_changes"
                  " WHERE new_tile = ?1 AND revision > ?2"
-                 " UNION ALL SELECT landmark_id, revision, old_tile, new_tile FROM change_log"
+                 " UNION ALL SELECT landmark_id, revision, old_tile, new_tile FROM landmark_changes"
                  " WHERE old_tile = ?1 AND revision > ?2"));
   s->Bind(1, static_cast<int64_t>(id.value())).Bind(2, since.value());
   const int64_t tile = static_cast<int64_t>(id.value());
-  while (true) {
-    RL_ASSIGN_OR_RETURN(const bool row, s->Step());
-    if (!row) break;
-    Span& span = spans[s->Int(0)];
-    const int64_t rev = s->Int(1);
+  auto add_row = [&spans](int64_t landmark_id, int64_t rev, bool old_here, bool new_here) {
+    Span& span = spans[landmark_id];
     if (rev < span.first_revision) {
       span.first_revision = rev;
-      span.was_present = !s->IsNull(2) && s->Int(2) == tile;
+      span.was_present = old_here;
     }
     if (rev > span.last_revision) {
       span.last_revision = rev;
-      span.is_present = !s->IsNull(3) && s->Int(3) == tile;
+      span.is_present = new_here;
     }
+  };
+  while (true) {
+    RL_ASSIGN_OR_RETURN(const bool row, s->Step());
+    if (!row) break;
+    add_row(s->Int(0), s->Int(1), !s->IsNull(2) && s->Int(2) == tile,
+            !s->IsNull(3) && s->Int(3) == tile);
+  }
+  // Bulk-load adds (schema version 5): one row per id range, each id an add into this tile.
+  RL_ASSIGN_OR_RETURN(s, c->Prepare("SELECT first_id, last_id, revision FROM tile_bulk_adds"
+                                    " WHERE tile = ?1 AND revision > ?2"));
+  s->Bind(1, tile).Bind(2, since.value());
+  while (true) {
+    RL_ASSIGN_OR_RETURN(const bool row, s->Step());
+    if (!row) break;
+    for (int64_t lid = s->Int(0); lid <= s->Int(1); ++lid) add_row(lid, s->Int(2), false, true);
   }
   RL_ASSIGN_OR_RETURN(
       Statement * get,
@@ -415,10 +433,17 @@ StatusOr<std::vector<ChangeRecord>> SqliteMapStore::GetLandmarkHistory(LandmarkI
   RL_ASSIGN_OR_RETURN(bool row, s->Step());
   if (!row) return NotFoundError("landmark " + std::to_string(id.value()) + " not found");
   const std::string source_id(s->Text(0));
+  // The per-landmark rows, and the bulk-load range that holds the id (schema version 5; ranges
+  // do not overlap, so it is the one with the highest first_id <= id, if it reaches the id).
   RL_ASSIGN_OR_RETURN(
       s, c->Prepare("SELECT c.revision, c.op, c.old_tile, c.new_tile, r.time_unix_s, r.author"
-                    " FROM change_log c JOIN revisions r ON r.revision = c.revision"
-                    " WHERE c.landmark_id = ?1 ORDER BY c.revision"));
+                    " FROM landmark_changes c JOIN revisions r ON r.revision = c.revision"
+                    " WHERE c.landmark_id = ?1"
+                    " UNION ALL SELECT b.revision, 0, NULL, b.tile, r.time_unix_s, r.author"
+                    " FROM tile_bulk_adds b JOIN revisions r ON r.revision = b.revision"
+                    " WHERE b.first_id = (SELECT max(first_id) FROM tile_bulk_adds"
+                    " WHERE first_id <= ?1) AND b.last_id >= ?1"
+                    " ORDER BY 1"));
   s->Bind(1, id.value());
   std::vector<ChangeRecord> out;
   while (true) {

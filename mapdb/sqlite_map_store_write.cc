@@ -33,6 +33,13 @@ struct SqliteMapStore::WriteState {
   Statement* update = nullptr;
   Statement* rtree = nullptr;
   Statement* log = nullptr;
+  // Bulk load (schema version 5): the active adds are logged as per-tile id ranges
+  // (`tile_bulk_adds`); `range_*` is the range being extended, written when it ends.
+  bool bulk = false;
+  Statement* bulk_add = nullptr;
+  TileId range_tile;
+  std::string drives_scratch, geometry_scratch;  // BindLandmark's buffers.
+  int64_t range_first_id = 0, range_last_id = -1;  // Empty while last < first.
 };
 
 namespace {
@@ -43,30 +50,33 @@ constexpr const char* kLandmarkValues =
     " dataset = ?12, drive_ids = ?13, observation_count = ?14, first_seen_unix_s = ?15,"
     " last_seen_unix_s = ?16, properties = ?17";
 
-void BindLandmark(const Landmark& l, TileId master, Revision rev, uint64_t hash, Statement* s) {
-  std::string drives;
+// Binds without copies: `l`, `*drives` and `*geometry` (scratch buffers that the caller keeps)
+// must outlive the statement's step.
+void BindLandmark(const Landmark& l, TileId master, Revision rev, uint64_t hash, Statement* s,
+                  std::string* drives, std::string* geometry) {
+  drives->clear();
   for (size_t i = 0; i < l.provenance.drive_ids.size(); ++i) {
-    if (i > 0) drives += '\n';
-    drives += l.provenance.drive_ids[i];
+    if (i > 0) *drives += '\n';
+    *drives += l.provenance.drive_ids[i];
   }
-  const std::string geometry = sqlite::EncodeGeometry(l.geometry_wgs84);
-  s->Bind(1, std::string_view(l.provenance.source_id))
+  *geometry = sqlite::EncodeGeometry(l.geometry_wgs84);
+  s->BindTextNoCopy(1, l.provenance.source_id)
       .Bind(2, int64_t{static_cast<int>(l.landmark_class)})
       .Bind(3, int64_t{static_cast<int>(l.state)})
       .Bind(4, static_cast<int64_t>(master.value()))
       .Bind(5, rev.value())
       .Bind(6, static_cast<int64_t>(hash))
-      .BindBlob(7, geometry.data(), geometry.size())
+      .BindBlobNoCopy(7, geometry->data(), geometry->size())
       .Bind(8, l.covariance_en_m2(0, 0))
       .Bind(9, 0.5 * (l.covariance_en_m2(0, 1) + l.covariance_en_m2(1, 0)))
       .Bind(10, l.covariance_en_m2(1, 1))
       .Bind(11, int64_t{static_cast<int>(l.provenance.source)})
-      .Bind(12, std::string_view(l.provenance.dataset))
-      .Bind(13, std::string_view(drives))
+      .BindTextNoCopy(12, l.provenance.dataset)
+      .BindTextNoCopy(13, *drives)
       .Bind(14, l.evidence.observation_count)
       .Bind(15, l.evidence.first_seen.seconds)
       .Bind(16, l.evidence.last_seen.seconds)
-      .Bind(17, std::string_view(l.properties_json));
+      .BindTextNoCopy(17, l.properties_json);
 }
 
 GeoBox BoxOf(const std::vector<LatLon>& g) {
@@ -75,13 +85,13 @@ GeoBox BoxOf(const std::vector<LatLon>& g) {
   return b;
 }
 
-// The R*Tree holds polylines only (schema version 4): points are found through their tile.
+// The R*Tree: the boxes of polylines that reach beyond their master tile (schema version 5).
 constexpr const char* kWriteRtree =
     "INSERT OR REPLACE INTO landmark_rtree (id, min_lon, max_lon, min_lat, max_lat)"
     " VALUES (?1, ?2, ?3, ?4, ?5)";
 
 Status WriteRtree(Statement* s, LandmarkId id, const GeoBox& b) {
-  s->Reset().Bind(1, id.value()).Bind(2, b.min_lon_deg).Bind(3, b.max_lon_deg);
+  s->ResetForRebind().Bind(1, id.value()).Bind(2, b.min_lon_deg).Bind(3, b.max_lon_deg);
   s->Bind(4, b.min_lat_deg).Bind(5, b.max_lat_deg);
   return s->Run();
 }
@@ -120,7 +130,7 @@ StatusOr<std::set<TileId>> ReplaceBorderRefs(Connection* c, LandmarkId id,
 
 // Two edits of one landmark in one batch make one history entry: keep the first's "before".
 constexpr const char* kLogChange =
-    "INSERT INTO change_log (landmark_id, revision, op, old_tile, new_tile, old_content)"
+    "INSERT INTO landmark_changes (landmark_id, revision, op, old_tile, new_tile, old_content)"
     " VALUES (?1, ?2, ?3, ?4, ?5, ?6)"
     " ON CONFLICT (landmark_id, revision) DO UPDATE SET new_tile = excluded.new_tile,"
     " op = CASE WHEN op = 0 THEN 0 ELSE excluded.op END";
@@ -128,11 +138,20 @@ constexpr const char* kLogChange =
 Status LogChange(Statement* s, LandmarkId id, Revision rev, ChangeOp op,
                  std::optional<TileId> old_tile, std::optional<TileId> new_tile,
                  const std::string* old_content) {
-  s->Reset().Bind(1, id.value()).Bind(2, rev.value()).Bind(3, int64_t{static_cast<int>(op)});
+  s->ResetForRebind().Bind(1, id.value()).Bind(2, rev.value()).Bind(3, int64_t{static_cast<int>(op)});
   if (old_tile.has_value()) s->Bind(4, static_cast<int64_t>(old_tile->value())); else s->BindNull(4);
   if (new_tile.has_value()) s->Bind(5, static_cast<int64_t>(new_tile->value())); else s->BindNull(5);
   if (old_content != nullptr) s->BindBlob(6, old_content->data(), old_content->size());
   else s->BindNull(6);
+  return s->Run();
+}
+
+// One bulk-load range: the active landmarks first_id..last_id were added to `tile`.
+// Nothing for an empty range (last_id < first_id).
+Status WriteBulkRange(Statement* s, TileId tile, Revision rev, int64_t first_id, int64_t last_id) {
+  if (last_id < first_id) return Status::Ok();
+  s->ResetForRebind().Bind(1, static_cast<int64_t>(tile.value())).Bind(2, rev.value());
+  s->Bind(3, first_id).Bind(4, last_id);
   return s->Run();
 }
 
@@ -142,13 +161,14 @@ std::string SerializeOld(const Landmark& old) {
   return pb.SerializeAsString();
 }
 
-// The secondary indexes that a bulk load rebuilds: every index of `landmarks` and `change_log`
+// The secondary indexes that a bulk load rebuilds: every index of `landmarks` and `landmark_changes`
 // except the primary keys. Returns their CREATE statements (as stored in sqlite_master, so the
 // rebuilt ones are the migrations' own) after dropping them.
 StatusOr<std::vector<std::string>> DropBulkLoadIndexes(Connection* c) {
   RL_ASSIGN_OR_RETURN(Statement * s,
                       c->Prepare("SELECT name, sql FROM sqlite_master WHERE type = 'index' AND"
-                                 " tbl_name IN ('landmarks', 'change_log') AND sql IS NOT NULL"
+                                 " tbl_name IN ('landmarks', 'landmark_changes') AND"
+                                 " sql IS NOT NULL"
                                  " ORDER BY name"));
   std::vector<std::string> names, sql;
   while (true) {
@@ -226,23 +246,30 @@ StatusOr<EditResult> SqliteMapStore::Apply(const EditBatch& batch) {
       std::stable_sort(order.begin(), order.end(), [&key](size_t a, size_t b) { return key[a] < key[b]; });
     }
   }
-  // Bulk load into an empty store (the first batch of an import): no landmark can exist yet, so
-  // the per-landmark source-id lookup is skipped, and the secondary indexes of `landmarks` and
-  // `change_log` are dropped and rebuilt at the end of the transaction (CREATE INDEX sorts once
-  // instead of inserting entries in random key order). Same transaction: readers never see the
-  // store without them, and a failed batch rolls the drop back.
+  // Bulk load into an empty store (an import into an empty store is one batch): no landmark can
+  // exist yet, so the per-landmark source-id lookup is skipped; the secondary indexes of
+  // `landmarks` and `landmark_changes` are dropped and rebuilt at the end of the transaction
+  // (CREATE INDEX sorts once instead of inserting entries in random key order); and the active
+  // adds are logged as one id range per tile (`tile_bulk_adds`, schema version 5). Same
+  // transaction: readers never see the store without the indexes, and a failed batch rolls the
+  // drop back.
   std::vector<std::string> rebuild;
   const bool bulk = st.next_id == 1 && unique && batch.retirements.empty() &&
                     batch.upserts.size() >= kBulkLoadMinLandmarks;
   if (bulk) {
     RL_ASSIGN_OR_RETURN(rebuild, DropBulkLoadIndexes(c));
     st.find = nullptr;
+    st.bulk = true;
+    RL_ASSIGN_OR_RETURN(st.bulk_add, c->Prepare("INSERT INTO tile_bulk_adds (tile, revision,"
+                                                " first_id, last_id) VALUES (?1, ?2, ?3, ?4)"));
   }
   result.upsert_ids.assign(batch.upserts.size(), LandmarkId(0));
   for (size_t i : order) {
     Status s = ApplyUpsert(batch.upserts[i], &st, &result.upsert_ids[i], &result);
     if (!s.ok()) return s.WithContext("upsert " + std::to_string(i));
   }
+  RL_RETURN_IF_ERROR(WriteBulkRange(st.bulk_add, st.range_tile, st.revision, st.range_first_id,
+                                    st.range_last_id));
   for (LandmarkId id : batch.retirements) RL_RETURN_IF_ERROR(ApplyRetire(id, &st, &result));
   if (st.num_changes == 0) {
     result.revision = current;  // Nothing changed: the transaction rolls back, no new revision.
@@ -279,33 +306,39 @@ Status SqliteMapStore::ApplyUpsert(const Landmark& in, WriteState* st, LandmarkI
   }
   RL_ASSIGN_OR_RETURN(const TileId master, tiling_.MasterTile(in.geometry_wgs84));
   const bool active = in.state == LandmarkState::kActive;
-  std::set<TileId> refs;
-  if (active && in.geometry_wgs84.size() > 1) {
+  std::set<TileId> refs;       // Border references (active polylines only).
+  bool leaves_master = false;  // A polyline that reaches into tiles besides its master tile.
+  if (in.geometry_wgs84.size() > 1) {
     RL_ASSIGN_OR_RETURN(const std::vector<TileId> touched, tiling_.TilesTouched(in.geometry_wgs84));
-    refs.insert(touched.begin(), touched.end());
-    refs.erase(master);
+    for (TileId t : touched) {
+      if (t == master) continue;
+      leaves_master = true;
+      if (active) refs.insert(t);
+    }
   }
   LandmarkId id;
   if (old.has_value()) {
     id = old->id;
     Statement* s = st->update;
-    s->Reset();
-    BindLandmark(in, master, st->revision, hash, s);
+    s->ResetForRebind();
+    BindLandmark(in, master, st->revision, hash, s, &st->drives_scratch, &st->geometry_scratch);
     s->Bind(18, id.value()).Bind(19, static_cast<int64_t>(old->master_tile.value()));
     RL_RETURN_IF_ERROR(s->Run());
   } else {
     Statement* s = st->insert;
-    s->Reset();
+    s->ResetForRebind();
     id = LandmarkId(st->next_id++);
-    BindLandmark(in, master, st->revision, hash, s);
+    BindLandmark(in, master, st->revision, hash, s, &st->drives_scratch, &st->geometry_scratch);
     s->Bind(18, id.value());
     RL_RETURN_IF_ERROR(s->Run());
   }
   const GeoBox box = BoxOf(in.geometry_wgs84);
-  if (in.geometry_wgs84.size() > 1) {
+  // The R*Tree holds the polylines that leave their master tile (schema version 5); a box
+  // query finds every other landmark through the tiles under the box.
+  if (leaves_master) {
     RL_RETURN_IF_ERROR(WriteRtree(st->rtree, id, box));
   } else if (old.has_value() && old->geometry_wgs84.size() > 1) {
-    RL_RETURN_IF_ERROR(DeleteRtree(c, id));  // A polyline became a point.
+    RL_RETURN_IF_ERROR(DeleteRtree(c, id));  // Its entry, if it had one, is stale.
   }
   if (old.has_value() || !refs.empty()) {
     RL_ASSIGN_OR_RETURN(const std::set<TileId> changed_refs, ReplaceBorderRefs(c, id, refs));
@@ -325,11 +358,22 @@ Status SqliteMapStore::ApplyUpsert(const Landmark& in, WriteState* st, LandmarkI
   const ChangeOp op = !old.has_value() ? ChangeOp::kAdd
                       : in.state == LandmarkState::kRetired ? ChangeOp::kRetire
                                                             : ChangeOp::kModify;
-  const std::string old_content = old.has_value() ? SerializeOld(*old) : std::string();
-  RL_RETURN_IF_ERROR(LogChange(st->log, id, st->revision, op,
-                               was_active ? std::optional<TileId>(old->master_tile) : std::nullopt,
-                               active ? std::optional<TileId>(master) : std::nullopt,
-                               old.has_value() ? &old_content : nullptr));
+  if (st->bulk && active) {
+    // Ids are given in tile order, so a tile's adds are one id range (schema version 5).
+    if (master != st->range_tile || id.value() != st->range_last_id + 1) {
+      RL_RETURN_IF_ERROR(WriteBulkRange(st->bulk_add, st->range_tile, st->revision,
+                                        st->range_first_id, st->range_last_id));
+      st->range_tile = master;
+      st->range_first_id = id.value();
+    }
+    st->range_last_id = id.value();
+  } else {
+    const std::string old_content = old.has_value() ? SerializeOld(*old) : std::string();
+    RL_RETURN_IF_ERROR(LogChange(st->log, id, st->revision, op,
+                                 was_active ? std::optional<TileId>(old->master_tile) : std::nullopt,
+                                 active ? std::optional<TileId>(master) : std::nullopt,
+                                 old.has_value() ? &old_content : nullptr));
+  }
   ++st->num_changes;
   if (old.has_value()) ++result->modified; else ++result->added;
   *out_id = id;

@@ -244,6 +244,36 @@ CREATE UNIQUE INDEX landmarks_by_source_id ON landmarks(source_id);
 DELETE FROM landmark_rtree WHERE id IN (SELECT id FROM landmarks WHERE length(geometry) <= 16);
 )sql";
 
+// Version 5: a bulk load (the first batch of an import into an empty store) records its adds
+// per tile, not per landmark. Its ids are given in tile order, so the active landmarks it adds
+// to a tile are one id range: one `tile_bulk_adds` row (tile, revision, first_id..last_id)
+// stands for last_id - first_id + 1 change-log rows (op add, no old tile, no old content).
+// The per-landmark table becomes `landmark_changes` (its indexes keep their names), and
+// `change_log` is now a view of both with the ranges expanded, so a reader of the whole history
+// (revert) sees the same rows as before; the store's own readers query the two tables.
+// From this version on the writer puts only the polylines that leave their master tile into
+// `landmark_rtree` (the others lie inside a tile under any box that meets them, and are found
+// like points); entries written before stay (a superset: box queries drop the duplicates).
+constexpr const char* kSchema5 = R"sql(
+ALTER TABLE change_log RENAME TO landmark_changes;
+CREATE TABLE tile_bulk_adds (
+  tile INTEGER NOT NULL,
+  revision INTEGER NOT NULL,
+  first_id INTEGER NOT NULL,
+  last_id INTEGER NOT NULL,
+  PRIMARY KEY (tile, revision, first_id)
+) WITHOUT ROWID;
+CREATE UNIQUE INDEX tile_bulk_adds_by_id ON tile_bulk_adds(first_id);
+CREATE VIEW change_log (landmark_id, revision, op, old_tile, new_tile, old_content) AS
+  SELECT landmark_id, revision, op, old_tile, new_tile, old_content FROM landmark_changes
+  UNION ALL
+  SELECT id, revision, 0, NULL, tile, NULL FROM (
+    WITH RECURSIVE ids (id, last_id, revision, tile) AS (
+      SELECT first_id, last_id, revision, tile FROM tile_bulk_adds
+      UNION ALL SELECT id + 1, last_id, revision, tile FROM ids WHERE id < last_id)
+    SELECT id, revision, tile FROM ids);
+)sql";
+
 double NowUnixSeconds() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
       .count();
@@ -257,6 +287,7 @@ const std::vector<Migration>& Migrations() {
       {2, "fleet observations, change proposals, decisions", kSchema2},
       {3, "fleet merge: observations, candidates, negative evidence", kSchema3},
       {4, "landmarks clustered by tile; R*Tree for polylines only", kSchema4},
+      {5, "bulk adds logged per tile id range; change_log a view", kSchema5},
   };
   return kMigrations;
 }

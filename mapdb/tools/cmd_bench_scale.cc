@@ -127,6 +127,8 @@ StatusOr<Row> RunOne(int64_t n, const std::string& dir, int64_t queries, double 
       order[static_cast<size_t>(i)] = {key, i};
     }
     std::sort(order.begin(), order.end());
+    // 0: the whole map in one batch, as `mapctl import` writes into an empty store.
+    if (batch_size == 0) batch_size = n;
     double write_s = 0.0, write_cpu_s = 0.0;
     for (int64_t start = 0; start < n; start += batch_size) {
       EditBatch batch;
@@ -146,10 +148,17 @@ StatusOr<Row> RunOne(int64_t n, const std::string& dir, int64_t queries, double 
                      static_cast<long long>(n), end / write_s);
       }
     }
+    // Closing checkpoints the WAL into the file (and syncs it): part of the import, as
+    // `mapctl import` returns only after it.
+    const auto t0 = Clock::now();
+    const double c0 = ThreadCpuSeconds();
+    store.reset();
+    write_cpu_s += ThreadCpuSeconds() - c0;
+    write_s += Seconds(t0, Clock::now());
     row.import_s = write_s;
     row.rate = n / write_s;
     row.cpu_rate = n / write_cpu_s;
-  }  // Closing checkpoints the WAL into the file.
+  }
   row.bytes = FileSize(path) + FileSize(path + "-wal");
   MapStoreOptions ro;
   ro.read_only = true;
@@ -206,7 +215,7 @@ StatusOr<Row> RunOne(int64_t n, const std::string& dir, int64_t queries, double 
 
 int RunBenchScaleCommand(int argc, const char* const* argv) {
   std::string sizes_text = "1e4,1e5,1e6", dir = "/tmp";
-  int64_t queries = 2000, batch_size = 100000;
+  int64_t queries = 2000, batch_size = 0;
   double density = 1000.0;
   bool keep = false;
   std::string order = "tile";
@@ -220,7 +229,9 @@ int RunBenchScaleCommand(int argc, const char* const* argv) {
   flags.AddString("sizes", &sizes_text, "comma-separated map sizes (landmarks), e.g. 1e4,1e5,1e6,1e7");
   flags.AddString("dir", &dir, "folder for the temporary databases");
   flags.AddInt("queries", &queries, "timed queries per size and kind");
-  flags.AddInt("batch-size", &batch_size, "landmarks per write transaction");
+  flags.AddInt("batch-size", &batch_size,
+               "landmarks per write transaction; 0: the whole map in one (as mapctl import"
+               " writes into an empty map)");
   flags.AddDouble("density-per-km2", &density, "landmarks per square kilometre");
   flags.AddBool("keep", &keep, "keep the databases");
   flags.AddInt("page-size", &page_size, "page size of the new map files, bytes");
@@ -233,9 +244,10 @@ int RunBenchScaleCommand(int argc, const char* const* argv) {
     std::fprintf(stderr, "error: --order must be tile or random, not '%s'\n", order.c_str());
     return 2;
   }
-  if (!sizes.ok() || queries < 1 || batch_size < 1 || density <= 0) {
+  if (!sizes.ok() || queries < 1 || batch_size < 0 || density <= 0) {
     std::fprintf(stderr, "error: %s\n",
-                 !sizes.ok() ? sizes.status().message().c_str() : "--queries, --batch-size and --density-per-km2 must be > 0");
+                 !sizes.ok() ? sizes.status().message().c_str()
+                             : "--queries and --density-per-km2 must be > 0, --batch-size >= 0");
     return 2;
   }
   std::printf("| landmarks | import s | landmarks/s | landmarks/CPU-s | bytes/landmark | tiles | landmarks/tile | "

@@ -44,7 +44,8 @@ int RunImportCommand(int argc, const char* const* argv) {
                    "nothing; changed features become a new map revision.");
   flags.AddString("db", &db, "map database file (SQLite)", /*required=*/true);
   flags.AddString("format", &format, "auto, osm-geojson, lanelet2, osm-xml or landmark-map");
-  flags.AddInt("batch-size", &batch_size, "landmarks per transaction (one revision each)");
+  flags.AddInt("batch-size", &batch_size, "landmarks per transaction (one revision each) into a map that has"
+               " landmarks; into an empty map the import is one transaction");
   flags.AddInt("tile-level", &tile_level, "tile level of a NEW map (16: ~360 m tiles at 54 N)");
   flags.AddString("skipped-out", &skipped_out, "write every skipped feature and why to this file");
   flags.AddBool("quiet", &quiet, "no progress output");

@@ -14,6 +14,7 @@
 #include "mapdb/landmark_proto.h"
 #include "mapdb/map_store.h"
 #include "mapdb/sqlite_db.h"
+#include "mapdb/sqlite_map_store.h"
 #include "mapdb/sqlite_landmark_row.h"
 #include "mapdb/sqlite_schema.h"
 #include "tests/helpers/mapdb_fixtures.h"
@@ -132,17 +133,45 @@ TEST(ClusteredStore, BoxQueriesAgreeWithABruteForceScan) {
   }
 }
 
-TEST(ClusteredStore, RowsAreKeyedByTileAndTheRtreeHoldsPolylinesOnly) {
+TEST(ClusteredStore, RowsAreKeyedByTileAndTheRtreeHoldsPolylinesLeavingTheirTile) {
   std::string path;
   auto store = MakeTempStore(&path);
+  // "w" crosses the east border of the tile of (kHamburgLat, kHamburgLon); "s" stays inside.
+  const GeoBox tile_box =
+      store->tiling().Bounds(store->tiling().TileFor(LatLon{kHamburgLat, kHamburgLon}).value());
+  const double mid_lat = 0.5 * (tile_box.min_lat_deg + tile_box.max_lat_deg);
+  const double mid_lon = 0.5 * (tile_box.min_lon_deg + tile_box.max_lon_deg);
   EditBatch batch;
   batch.upserts.push_back(MakePoint("p", LandmarkClass::kPole, kHamburgLat, kHamburgLon));
   batch.upserts.push_back(MakeLine("w", LandmarkClass::kWall,
-                                   {LatLon{kHamburgLat, kHamburgLon},
-                                    LatLon{kHamburgLat + 0.0001, kHamburgLon + 0.0001}}));
+                                   {LatLon{mid_lat, tile_box.max_lon_deg - 0.0001},
+                                    LatLon{mid_lat, tile_box.max_lon_deg + 0.00005}}));
+  batch.upserts.push_back(MakeLine("s", LandmarkClass::kFence,
+                                   {LatLon{mid_lat, mid_lon}, LatLon{mid_lat + 0.0001, mid_lon}}));
   const EditResult r = store->Apply(batch).value();
   EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT id FROM landmark_rtree'"),
             std::to_string(r.upsert_ids[1].value()) + "\n");
+  // Both are found by box queries: "s" through its tile, "w" through the R*Tree from the
+  // neighbouring tile's side too.
+  LandmarkQuery near_s;
+  near_s.bbox = GeoBox{mid_lon - 0.00002, mid_lat + 0.00004, mid_lon + 0.00002, mid_lat + 0.00006};
+  EXPECT_EQ(Ids(store->QueryLandmarks(near_s).value()),
+            std::vector<int64_t>{r.upsert_ids[2].value()});
+  LandmarkQuery east;
+  east.bbox = GeoBox{tile_box.max_lon_deg + 0.00001, mid_lat - 0.00001,
+                     tile_box.max_lon_deg + 0.00003, mid_lat + 0.00001};
+  EXPECT_EQ(Ids(store->QueryLandmarks(east).value()),
+            std::vector<int64_t>{r.upsert_ids[1].value()});
+  EditBatch drop_s;  // Only "w" below.
+  drop_s.retirements.push_back(r.upsert_ids[2]);
+  ASSERT_TRUE(store->Apply(drop_s).ok());
+  EditBatch w_inside;  // "w" moved inside the tile: its R*Tree entry goes.
+  w_inside.upserts.push_back(MakeLine("w", LandmarkClass::kWall,
+                                      {LatLon{kHamburgLat, kHamburgLon},
+                                       LatLon{kHamburgLat, kHamburgLon}}));
+  w_inside.upserts[0].geometry_wgs84[1].lat_deg += 1e-6;
+  ASSERT_TRUE(store->Apply(w_inside).ok());
+  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT count(*) FROM landmark_rtree'"), "0\n");
   const std::string schema = RunCommand("sqlite3 " + path + " '.schema landmarks'");
   EXPECT_NE(schema.find("PRIMARY KEY (master_tile, id)"), std::string::npos) << schema;
   EXPECT_NE(schema.find("WITHOUT ROWID"), std::string::npos) << schema;
@@ -153,8 +182,8 @@ TEST(ClusteredStore, RowsAreKeyedByTileAndTheRtreeHoldsPolylinesOnly) {
   EXPECT_NE(plan.find("USING PRIMARY KEY (master_tile=?)"), std::string::npos) << plan;
   EXPECT_EQ(plan.find("TEMP B-TREE"), std::string::npos) << plan;
 
-  // The wall becomes a point (its R*Tree entry goes), then a wall again in another tile (the
-  // row moves to that tile's key range).
+  // The wall becomes a point, then a wall again in another tile (the row moves to that tile's
+  // key range).
   EditBatch to_point;
   to_point.upserts.push_back(MakePoint("w", LandmarkClass::kWall, kHamburgLat, kHamburgLon));
   to_point.upserts[0].geometry_wgs84 = {LatLon{kHamburgLat, kHamburgLon}};
@@ -260,18 +289,23 @@ void WriteVersion3Copy(const std::string& from, const std::string& to) {
     ASSERT_TRUE(c->Exec(std::string("INSERT INTO ") + table + " SELECT * FROM v4." + table).ok())
         << table;
   }
-  // Version 3 indexed points in the R*Tree too.
-  sqlite::Statement* points =
-      c->Prepare("SELECT id, geometry FROM landmarks WHERE length(geometry) = 16").value();
-  std::vector<std::pair<int64_t, LatLon>> boxes;
-  while (points->Step().value()) {
-    boxes.emplace_back(points->Int(0), sqlite::DecodeGeometry(points->Blob(1)).value()[0]);
+  // Version 3 indexed every landmark in the R*Tree (the latest writer: the polylines that leave
+  // their tile).
+  sqlite::Statement* rest = c->Prepare("SELECT id, geometry FROM landmarks WHERE id NOT IN"
+                                       " (SELECT id FROM landmark_rtree)").value();
+  std::vector<std::pair<int64_t, GeoBox>> boxes;
+  while (rest->Step().value()) {
+    GeoBox b = GeoBox::Empty();
+    const std::vector<LatLon> g = sqlite::DecodeGeometry(rest->Blob(1)).value();
+    for (const LatLon& p : g) b.Extend(p);
+    boxes.emplace_back(rest->Int(0), b);
   }
-  points->Reset();
+  rest->Reset();
   sqlite::Statement* insert =
-      c->Prepare("INSERT INTO landmark_rtree VALUES (?1, ?2, ?2, ?3, ?3)").value();
-  for (const auto& [id, p] : boxes) {
-    insert->Reset().Bind(1, id).Bind(2, p.lon_deg).Bind(3, p.lat_deg);
+      c->Prepare("INSERT INTO landmark_rtree VALUES (?1, ?2, ?3, ?4, ?5)").value();
+  for (const auto& [id, b] : boxes) {
+    insert->Reset().Bind(1, id).Bind(2, b.min_lon_deg).Bind(3, b.max_lon_deg);
+    insert->Bind(4, b.min_lat_deg).Bind(5, b.max_lat_deg);
     ASSERT_TRUE(insert->Run().ok());
   }
   ASSERT_TRUE(c->Exec("DETACH v4").ok());
@@ -309,7 +343,7 @@ TEST(ClusteredStore, MigratesAVersion3FileKeepingTilesChangesAndQueries) {
   ASSERT_EQ(RunCommand("sqlite3 " + path3 + " 'SELECT max(version) FROM schema_version'"), "3\n");
 
   auto upgraded = OpenMapStore(path3).value();
-  EXPECT_EQ(upgraded->SchemaVersion(), 4);
+  EXPECT_EQ(upgraded->SchemaVersion(), sqlite::LatestSchemaVersion());
   EXPECT_EQ(upgraded->GetRevision().value(), head);
   size_t k = 0;
   for (size_t i = 0; i < tiles.size(); ++i) {
@@ -321,6 +355,7 @@ TEST(ClusteredStore, MigratesAVersion3FileKeepingTilesChangesAndQueries) {
     }
   }
   EXPECT_EQ(Ids(upgraded->QueryLandmarks(everything).value()), all_ids);
+  // Migration 4 keeps the polylines in the R*Tree, migration 5 leaves them there.
   EXPECT_EQ(RunCommand("sqlite3 " + path3 + " 'SELECT count(*) FROM landmark_rtree'"),
             std::to_string(num_lines) + "\n");
   // Writing goes on: new ids after the highest, an edit of an old landmark is a modify.
@@ -332,7 +367,128 @@ TEST(ClusteredStore, MigratesAVersion3FileKeepingTilesChangesAndQueries) {
   upgraded.reset();
   EXPECT_EQ(RunCommand("sqlite3 " + path3 + " 'PRAGMA integrity_check'"), "ok\n");
   EXPECT_EQ(RunCommand("sqlite3 " + path3 + " 'SELECT group_concat(version) FROM schema_version'"),
-            "1,2,3,4\n");
+            "1,2,3,4,5\n");
+}
+
+// Writes `from` (a file of the latest version) as the version-4 program stored it: one
+// change_log row per landmark and revision (no tile_bulk_adds), every polyline in the R*Tree.
+void WriteVersion4Copy(const std::string& from, const std::string& to) {
+  auto c = sqlite::Connection::Open(to, /*read_only=*/false, /*create=*/true).value();
+  ASSERT_TRUE(c->Exec("CREATE TABLE schema_version (version INTEGER PRIMARY KEY, "
+                      "applied_unix_s REAL NOT NULL, summary TEXT NOT NULL)").ok());
+  for (int v = 1; v <= 4; ++v) {
+    ASSERT_TRUE(c->Exec(sqlite::Migrations()[v - 1].sql).ok()) << v;
+    ASSERT_TRUE(c->Exec("INSERT INTO schema_version VALUES (" + std::to_string(v) + ", 0, 'v')").ok());
+  }
+  ASSERT_TRUE(c->Exec("ATTACH '" + from + "' AS v5").ok());
+  for (const char* table : {"landmarks", "meta", "revisions", "tiles", "border_refs",
+                            "class_counts", "change_log", "landmark_rtree"}) {
+    ASSERT_TRUE(c->Exec(std::string("INSERT INTO ") + table + " SELECT * FROM v5." + table).ok())
+        << table;
+  }
+  sqlite::Statement* lines = c->Prepare("SELECT id, geometry FROM landmarks WHERE"
+                                        " length(geometry) > 16 AND id NOT IN"
+                                        " (SELECT id FROM landmark_rtree)").value();
+  std::vector<std::pair<int64_t, GeoBox>> boxes;
+  while (lines->Step().value()) {
+    GeoBox b = GeoBox::Empty();
+    const std::vector<LatLon> g = sqlite::DecodeGeometry(lines->Blob(1)).value();
+    for (const LatLon& p : g) b.Extend(p);
+    boxes.emplace_back(lines->Int(0), b);
+  }
+  lines->Reset();
+  sqlite::Statement* insert =
+      c->Prepare("INSERT INTO landmark_rtree VALUES (?1, ?2, ?3, ?4, ?5)").value();
+  for (const auto& [id, b] : boxes) {
+    insert->Reset().Bind(1, id).Bind(2, b.min_lon_deg).Bind(3, b.max_lon_deg);
+    insert->Bind(4, b.min_lat_deg).Bind(5, b.max_lat_deg);
+    ASSERT_TRUE(insert->Run().ok());
+  }
+  ASSERT_TRUE(c->Exec("DETACH v5").ok());
+}
+
+TEST(ClusteredStore, MigratesAVersion4FileKeepingTilesChangesHistoryAndQueries) {
+  std::string path5;
+  auto store = MakeTempStore(&path5);
+  // A bulk load first (its adds are per-tile id ranges in version 5), then random edits.
+  EditBatch bulk;
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> offset(-0.01, 0.01);
+  for (size_t i = 0; i < SqliteMapStore::kBulkLoadMinLandmarks + 100; ++i) {
+    const double lat = kHamburgLat + offset(rng), lon = kHamburgLon + offset(rng);
+    const std::string id = "bulk:" + std::to_string(i);
+    bulk.upserts.push_back(
+        i % 4 == 0 ? MakeLine(id, LandmarkClass::kWall, {LatLon{lat, lon}, LatLon{lat + 0.0003, lon}})
+                   : MakePoint(id, LandmarkClass::kTree, lat, lon));
+  }
+  ASSERT_TRUE(store->Apply(bulk).ok());
+  FillRandomly(store.get(), 13, 25);
+  const Revision head = store->GetRevision().value();
+  const std::vector<TileRef> tiles = store->TilesInBox(AreaBox(), 1000).value();
+  ASSERT_GT(tiles.size(), 8u);
+  std::vector<std::string> tile_texts, change_texts;
+  for (const TileRef& t : tiles) {
+    tile_texts.push_back(TileText(store->GetTile(t.id).value()));
+    for (int64_t since = 0; since <= head.value(); since += 2) {
+      change_texts.push_back(ChangesText(store->GetTileChanges(t.id, Revision(since)).value()));
+    }
+  }
+  LandmarkQuery everything;
+  everything.bbox = AreaBox();
+  everything.include_inactive = true;
+  const std::vector<int64_t> all_ids = Ids(store->QueryLandmarks(everything).value());
+  auto history_text = [](const MapStore& s, int64_t id) {
+    std::string text;
+    const std::vector<ChangeRecord> records = s.GetLandmarkHistory(LandmarkId(id)).value();
+    for (const ChangeRecord& r : records) {
+      text += std::to_string(r.revision.value()) + "/" + std::to_string(static_cast<int>(r.op)) +
+              "/" + std::to_string(r.old_master_tile.value()) + "/" +
+              std::to_string(r.new_master_tile.value()) + " ";
+    }
+    return text;
+  };
+  std::vector<std::string> histories;
+  for (size_t i = 0; i < all_ids.size(); i += 7) histories.push_back(history_text(*store, all_ids[i]));
+  const std::string change_log = RunCommand(
+      "sqlite3 " + path5 + " 'SELECT * FROM change_log ORDER BY landmark_id, revision' | md5sum");
+  ASSERT_NE(RunCommand("sqlite3 " + path5 + " 'SELECT count(*) FROM tile_bulk_adds'"), "0\n");
+  store.reset();
+
+  const std::string path4 = testing::MakeTempDir("rl_mapdb_v4") + "/v4.sqlite";
+  WriteVersion4Copy(path5, path4);
+  ASSERT_EQ(RunCommand("sqlite3 " + path4 + " 'SELECT max(version) FROM schema_version'"), "4\n");
+  auto upgraded = OpenMapStore(path4).value();
+  EXPECT_EQ(upgraded->SchemaVersion(), 5);
+  EXPECT_EQ(upgraded->GetRevision().value(), head);
+  size_t k = 0;
+  for (size_t i = 0; i < tiles.size(); ++i) {
+    EXPECT_EQ(TileText(upgraded->GetTile(tiles[i].id).value()), tile_texts[i]) << "tile " << i;
+    for (int64_t since = 0; since <= head.value(); since += 2) {
+      EXPECT_EQ(ChangesText(upgraded->GetTileChanges(tiles[i].id, Revision(since)).value()),
+                change_texts[k++])
+          << "tile " << i << " since " << since;
+    }
+  }
+  EXPECT_EQ(Ids(upgraded->QueryLandmarks(everything).value()), all_ids);
+  for (size_t i = 0, j = 0; i < all_ids.size(); i += 7, ++j) {
+    EXPECT_EQ(history_text(*upgraded, all_ids[i]), histories[j]) << "landmark " << all_ids[i];
+  }
+  // The change_log view of the migrated file has the rows of the bulk-logged one.
+  EXPECT_EQ(RunCommand("sqlite3 " + path4 +
+                       " 'SELECT * FROM change_log ORDER BY landmark_id, revision' | md5sum"),
+            change_log);
+  // Writing goes on, and a box query still finds every polyline (the R*Tree of version 4 holds
+  // them all, the new writer only those leaving their tile).
+  EditBatch more;
+  more.upserts.push_back(MakeLine("after-upgrade", LandmarkClass::kFence,
+                                  {LatLon{kHamburgLat, kHamburgLon},
+                                   LatLon{kHamburgLat + 0.0001, kHamburgLon}}));
+  ASSERT_TRUE(upgraded->Apply(more).ok());
+  EXPECT_EQ(Ids(upgraded->QueryLandmarks(everything).value()).size(), all_ids.size() + 1);
+  upgraded.reset();
+  EXPECT_EQ(RunCommand("sqlite3 " + path4 + " 'PRAGMA integrity_check'"), "ok\n");
+  EXPECT_EQ(RunCommand("sqlite3 " + path4 + " 'SELECT group_concat(version) FROM schema_version'"),
+            "1,2,3,4,5\n");
 }
 
 }  // namespace

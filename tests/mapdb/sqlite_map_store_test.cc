@@ -496,11 +496,15 @@ TEST(SqliteMapStore, QueryAgreesWithTheSqlite3Tool) {
     batch.upserts.push_back(MakePoint("p" + std::to_string(i), LandmarkClass::kPole,
                                       kHamburgLat + u(rng), kHamburgLon + u(rng)));
   }
-  for (int i = 0; i < 200; ++i) {  // Walls of ~20 m.
+  int walls_leaving_their_tile = 0;
+  for (int i = 0; i < 200; ++i) {  // Walls of ~85 m.
     const double lat = kHamburgLat + u(rng), lon = kHamburgLon + u(rng);
     batch.upserts.push_back(MakeLine("w" + std::to_string(i), LandmarkClass::kWall,
-                                     {LatLon{lat, lon}, LatLon{lat + 0.0001, lon + 0.0002}}));
+                                     {LatLon{lat, lon}, LatLon{lat + 0.0005, lon + 0.001}}));
+    walls_leaving_their_tile +=
+        store->tiling().TilesTouched(batch.upserts.back().geometry_wgs84).value().size() > 1;
   }
+  ASSERT_GT(walls_leaving_their_tile, 20);
   ASSERT_TRUE(store->Apply(batch).ok());
   const TileId t = store->tiling().TileFor(LatLon{kHamburgLat, kHamburgLon}).value();
   const Tile tile = store->GetTile(t).value();
@@ -511,22 +515,28 @@ TEST(SqliteMapStore, QueryAgreesWithTheSqlite3Tool) {
       std::to_string(t.value()) + " AND state = 0 ORDER BY id'");
   EXPECT_EQ(ours, theirs);
   EXPECT_GT(tile.landmarks.size(), 10u);
-  // The walls of the bbox query against the R*Tree queried by the tool (a box with a margin: the
-  // tool sees float32 boxes, so only walls well inside or outside are compared). The R*Tree holds
-  // the walls only (schema version 4).
+  // The walls of the bbox query that the R*Tree holds against the R*Tree queried by the tool (a
+  // box with a margin: the tool sees float32 boxes, so only walls well inside or outside are
+  // compared). The R*Tree holds the walls that leave their master tile only (schema version 5).
   LandmarkQuery q;
-  q.bbox = GeoBox{kHamburgLon - 0.002, kHamburgLat - 0.001, kHamburgLon + 0.001, kHamburgLat + 0.002};
+  q.bbox = GeoBox{kHamburgLon - 0.004, kHamburgLat - 0.003, kHamburgLon + 0.002, kHamburgLat + 0.003};
   q.classes = {LandmarkClass::kWall};
   const LandmarkList list = store->QueryLandmarks(q).value();
+  int ours_in_rtree = 0;
+  for (const Landmark& l : list.landmarks) {
+    ours_in_rtree += store->tiling().TilesTouched(l.geometry_wgs84).value().size() > 1;
+  }
   char sql[512];
   std::snprintf(sql, sizeof(sql),
                 "SELECT count(*) FROM landmark_rtree WHERE max_lon >= %.9f AND min_lon <= %.9f "
                 "AND max_lat >= %.9f AND min_lat <= %.9f",
                 q.bbox.min_lon_deg, q.bbox.max_lon_deg, q.bbox.min_lat_deg, q.bbox.max_lat_deg);
   const int tool_count = std::atoi(RunCommand("sqlite3 " + path + " '" + sql + "'").c_str());
-  EXPECT_NEAR(static_cast<int>(list.landmarks.size()), tool_count, 1);
+  EXPECT_NEAR(ours_in_rtree, tool_count, 1);
   EXPECT_GT(tool_count, 10);
-  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT count(*) FROM landmark_rtree'"), "200\n");
+  EXPECT_GT(static_cast<int>(list.landmarks.size()), tool_count);  // Walls inside one tile too.
+  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT count(*) FROM landmark_rtree'"),
+            std::to_string(walls_leaving_their_tile) + "\n");
 }
 
 }  // namespace
