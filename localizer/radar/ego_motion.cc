@@ -158,51 +158,56 @@ std::vector<Equation> BuildSystem(const std::vector<ScanInput>& window, Timestam
 
 // Step 2, first stage: keep the detections whose velocity the vehicle could produce, given the
 // prior and the largest changes of the vehicle model since the last accepted result.
-std::vector<Equation> Gate(const std::vector<Equation>& eqs, Timestamp t_odo,
-                           const MotionPrior& prior, const EgoMotionOptions& o) {
+void Gate(Timestamp t_odo, const MotionPrior& prior, const EgoMotionOptions& o,
+          std::vector<Equation>* eqs) {
   const Eigen::Vector3d x = prior.MotionAt(t_odo);
   const double dt = std::max(0.0, prior.age_s + (t_odo - prior.t_ref));
   const Eigen::Vector3d bound(o.max_yaw_accel_radps2 * dt + o.gate_margin_radps,
                               o.max_longitudinal_accel_mps2 * dt + o.gate_margin_mps,
                               o.max_lateral_accel_mps2 * dt + o.gate_margin_mps);
-  std::vector<Equation> kept;
-  kept.reserve(eqs.size());
-  for (const auto& e : eqs) {
+  const auto outside = [&](const Equation& e) {
     const Eigen::Vector3d g = e.Gradient();
     const double gate = g.cwiseAbs().dot(bound) + o.gate_sigmas * std::sqrt(e.ResidualVariance(x));
-    if (std::abs(e.obs.velocity_mps - g.dot(x)) <= gate) kept.push_back(e);
-  }
-  return kept;
+    return !(std::abs(e.obs.velocity_mps - g.dot(x)) <= gate);
+  };
+  eqs->erase(std::remove_if(eqs->begin(), eqs->end(), outside), eqs->end());
 }
 
 // Step 2, second stage: MSAC on the plane z = a omega + c vx, with z = y - sin(theta) vy_prior.
 std::vector<int> Msac2d(const std::vector<Equation>& eqs, double vy, double threshold_sigmas,
                         const EgoMotionOptions& o, Eigen::Vector2d* model_out) {
   const int n = static_cast<int>(eqs.size());
-  std::vector<double> a(n), c(n), z(n), s(n), co(n);
+  // Per equation, contiguous: z = a omega + c vx + r, and df/dtheta = p omega - s vx + q.
+  struct Row {
+    double a, c, s, z, p, q, var_y, var_theta;
+  };
+  std::vector<Row> rows(n);
   for (int i = 0; i < n; ++i) {
-    const auto& ob = eqs[i].obs;
-    co[i] = eqs[i].c;
-    s[i] = eqs[i].s;
-    a[i] = ob.sensor_x_m * s[i] - ob.sensor_y_m * co[i];
-    c[i] = co[i];
-    z[i] = ob.velocity_mps - s[i] * vy;
+    const auto& e = eqs[i];
+    const auto& ob = e.obs;
+    rows[i] = {ob.sensor_x_m * e.s - ob.sensor_y_m * e.c,
+               e.c,
+               e.s,
+               ob.velocity_mps - e.s * vy,
+               e.s * ob.sensor_y_m + e.c * ob.sensor_x_m,
+               e.c * vy,
+               ob.sigma_velocity_mps * ob.sigma_velocity_mps,
+               ob.sigma_azimuth_rad * ob.sigma_azimuth_rad};
   }
   const double k2 = threshold_sigmas * threshold_sigmas;
   const std::vector<double> threshold_sq(n, k2);
   auto fit = [&](const int* idx, int) -> std::optional<Eigen::Vector2d> {
-    const int i = idx[0], j = idx[1];
-    const double det = a[i] * c[j] - a[j] * c[i];
+    const Row& u = rows[idx[0]];
+    const Row& v = rows[idx[1]];
+    const double det = u.a * v.c - v.a * u.c;
     if (std::abs(det) < 1e-3) return std::nullopt;  // Same line of sight: degenerate.
-    return Eigen::Vector2d((z[i] * c[j] - z[j] * c[i]) / det, (a[i] * z[j] - a[j] * z[i]) / det);
+    return Eigen::Vector2d((u.z * v.c - v.z * u.c) / det, (u.a * v.z - v.a * u.z) / det);
   };
   auto residual_sq = [&](const Eigen::Vector2d& m, int i) {
-    const auto& ob = eqs[i].obs;
-    const double r = z[i] - a[i] * m[0] - c[i] * m[1];
-    const double h = -s[i] * (m[1] - m[0] * ob.sensor_y_m) + co[i] * (vy + m[0] * ob.sensor_x_m);
-    const double var = ob.sigma_velocity_mps * ob.sigma_velocity_mps +
-                       h * h * ob.sigma_azimuth_rad * ob.sigma_azimuth_rad;
-    return r * r / var;
+    const Row& u = rows[i];
+    const double r = u.z - u.a * m[0] - u.c * m[1];
+    const double h = u.p * m[0] - u.s * m[1] + u.q;
+    return r * r / (u.var_y + h * h * u.var_theta);
   };
   auto result = RunMsac<Eigen::Vector2d>(n, 2, threshold_sq, o.msac, fit, residual_sq);
   if (!result.model) return {};
@@ -284,33 +289,83 @@ std::vector<int> SelectInliers(const std::vector<Equation>& eqs, const Eigen::Ve
   return idx;
 }
 
+// Normal equations of the weighted least squares of Eq. (odo_overall) (azimuths as measured).
+struct NormalEquations {
+  // The six distinct entries of the symmetric sum w g g^T, and sum w y g.
+  double xx = 0.0, xy = 0.0, xz = 0.0, yy = 0.0, yz = 0.0, zz = 0.0;
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  void Add(const Equation& e, double weight) {
+    const double g0 = e.obs.sensor_x_m * e.s - e.obs.sensor_y_m * e.c;  // Gradient().
+    const double w0 = weight * g0, w1 = weight * e.c, w2 = weight * e.s;
+    xx += w0 * g0;
+    xy += w0 * e.c;
+    xz += w0 * e.s;
+    yy += w1 * e.c;
+    yz += w1 * e.s;
+    zz += w2 * e.s;
+    const double y = e.obs.velocity_mps;
+    b += Eigen::Vector3d(w0 * y, w1 * y, w2 * y);
+  }
+  Eigen::Matrix3d Matrix() const {
+    Eigen::Matrix3d a;
+    a << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    return a;
+  }
+};
+
+// Solves the normal equations; with fix_vy, v_y is held at fixed_vy (its column moved to the
+// right-hand side).
+bool SolveNormalEquations(const NormalEquations& ne, bool fix_vy, double fixed_vy,
+                          Eigen::Vector3d* x) {
+  const Eigen::Matrix3d a = ne.Matrix();
+  if (fix_vy) {
+    const Eigen::Matrix2d n2 = a.topLeftCorner<2, 2>();
+    if (std::abs(n2.determinant()) < 1e-12) return false;
+    const Eigen::Vector2d rhs = ne.b.head<2>() - fixed_vy * a.block<2, 1>(0, 2);
+    x->head<2>() = n2.ldlt().solve(rhs);
+    (*x)[2] = fixed_vy;
+    return x->allFinite();
+  }
+  Eigen::FullPivLU<Eigen::Matrix3d> lu(a);
+  if (lu.rank() < 3) return false;
+  *x = lu.solve(ne.b);
+  return x->allFinite();
+}
+
 // Weighted least squares with the effective variance of each equation at `x` (the azimuth
 // noise mapped through df/dtheta): a close, cheap approximation of the ODR, used inside the
 // robust loops; the ODR itself runs once on the final inliers. v_y held when one radar.
 bool FitEffectiveVariance(const std::vector<Equation>& eqs, const std::vector<int>& idx,
                           double fixed_vy, Eigen::Vector3d* x) {
   const bool fix_vy = CountSensors(eqs, idx, 3) < 2;
-  Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
-  for (int i : idx) {
-    const Eigen::Vector3d g = eqs[i].Gradient();
-    const double w = 1.0 / eqs[i].ResidualVariance(*x);
-    double y = eqs[i].obs.velocity_mps;
-    if (fix_vy) y -= g[2] * fixed_vy;
-    normal.noalias() += w * g * g.transpose();
-    rhs += w * g * y;
+  NormalEquations ne;
+  for (int i : idx) ne.Add(eqs[i], 1.0 / eqs[i].ResidualVariance(*x));
+  return SolveNormalEquations(ne, fix_vy, fixed_vy, x);
+}
+
+// SelectInliers and the effective-variance normal equations over the selected equations, both
+// at x, in one pass (one step of the re-selection loop). `fix_vy`: fewer than two radars with
+// at least 3 inliers.
+void SelectInliersAndNormalEquations(const std::vector<Equation>& eqs, const Eigen::Vector3d& x,
+                                     double k, std::vector<int>* idx, NormalEquations* ne,
+                                     bool* fix_vy) {
+  idx->clear();
+  *ne = NormalEquations();
+  std::vector<int> per_slot;
+  for (int i = 0; i < static_cast<int>(eqs.size()); ++i) {
+    const Equation& e = eqs[i];
+    const double r = e.obs.velocity_mps - e.Model(x);
+    const double variance = e.ResidualVariance(x);
+    if (r * r > k * k * variance) continue;
+    idx->push_back(i);
+    ne->Add(e, 1.0 / variance);
+    const size_t slot = static_cast<size_t>(e.sensor_slot);
+    if (slot >= per_slot.size()) per_slot.resize(slot + 1, 0);
+    ++per_slot[slot];
   }
-  if (fix_vy) {
-    const Eigen::Matrix2d n2 = normal.topLeftCorner<2, 2>();
-    if (std::abs(n2.determinant()) < 1e-12) return false;
-    x->head<2>() = n2.ldlt().solve(rhs.head<2>());
-    (*x)[2] = fixed_vy;
-    return x->allFinite();
-  }
-  Eigen::FullPivLU<Eigen::Matrix3d> lu(normal);
-  if (lu.rank() < 3) return false;
-  *x = lu.solve(rhs);
-  return x->allFinite();
+  int sensors = 0;
+  for (int c : per_slot) sensors += c >= 3 ? 1 : 0;
+  *fix_vy = sensors < 2;
 }
 
 OdrResult FitOdr(const std::vector<Equation>& eqs, const std::vector<int>& idx,
@@ -366,7 +421,7 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
   std::vector<Equation> eqs = BuildSystem(window, t_odo, prior, options.time_sync);
   result.num_detections = static_cast<int>(eqs.size());
   // Step 2, first stage.
-  if (prior != nullptr && options.gating) eqs = Gate(eqs, t_odo, *prior, options);
+  if (prior != nullptr && options.gating) Gate(t_odo, *prior, options, &eqs);
   result.num_gated = static_cast<int>(eqs.size());
   if (result.num_gated < options.min_detections) {
     result.termination = EgoMotion::Termination::kTooFewDetections;
@@ -415,7 +470,9 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
       }
       // Median over all detections of the window: robust while the static world is the
       // majority.
-      std::vector<double> all = z;
+      std::vector<double> copy;
+      if (options.per_sensor_noise_scale) copy = z;  // z itself is needed per radar below.
+      std::vector<double>& all = options.per_sensor_noise_scale ? copy : z;
       std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
       result.noise_scale = std::max(0.5, 1.4826 * all[all.size() / 2]);
       if (prior != nullptr && prior->noise_scale > 0.0) {
@@ -447,14 +504,24 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
   // Re-select the inliers around the current solution until the set is stable: a narrow band
   // around the (noisy) MSAC hypothesis would otherwise anchor the fit to that hypothesis; each
   // pass moves the band towards the solution that is centred in its own inliers.
+  // Each pass fits the current inliers with the effective variances at the current solution
+  // and selects the band around the new one; the selection of a pass and the normal equations
+  // of the next are formed in one sweep over the equations.
   Eigen::Vector3d start(plane[0], plane[1], vy_prior);
-  for (int pass = 0; options.refine_inliers && pass < options.max_refine_passes; ++pass) {
+  if (options.refine_inliers && options.max_refine_passes > 0) {
     Eigen::Vector3d x = start;
-    if (!FitEffectiveVariance(eqs, idx, vy_prior, &x)) break;
-    start = x;
-    std::vector<int> refined = SelectInliers(eqs, x, k);
-    if (!enough(refined) || refined == idx) break;
-    idx = std::move(refined);
+    std::vector<int> refined;
+    NormalEquations ne;
+    bool fix_vy = false;
+    bool solved = FitEffectiveVariance(eqs, idx, vy_prior, &x);
+    for (int pass = 0; solved; ++pass) {
+      start = x;
+      SelectInliersAndNormalEquations(eqs, x, k, &refined, &ne, &fix_vy);
+      if (!enough(refined) || refined == idx) break;
+      idx.swap(refined);
+      if (pass + 1 >= options.max_refine_passes) break;
+      solved = SolveNormalEquations(ne, fix_vy, vy_prior, &x);
+    }
   }
   // Step 3a: ODRc on the final inliers.
   OdrResult odr = FitOdr(eqs, idx, start, vy_prior, options);

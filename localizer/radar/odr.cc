@@ -54,24 +54,9 @@ bool SolveLeastSquares(const std::vector<OdrObservation>& observations, Eigen::V
 
 namespace {
 
-struct Problem {
-  const std::vector<OdrObservation>* observations;
-  std::vector<double> theta;  // Observed azimuths (possibly bias-compensated).
-  std::vector<double> y;      // Observed velocities (possibly bias-compensated).
-  std::vector<double> cos0, sin0;  // cos/sin of theta: the iterations rotate them by delta.
-  void UpdateTrig() {
-    cos0.resize(theta.size());
-    sin0.resize(theta.size());
-    for (size_t i = 0; i < theta.size(); ++i) {
-      cos0[i] = std::cos(theta[i]);
-      sin0[i] = std::sin(theta[i]);
-    }
-  }
-};
-
-// cos and sin of theta_i + delta without trigonometric calls for the small deltas that azimuth
-// noise gives (series to the 6th order: error < 1e-13 for |delta| < 0.05).
-inline void CosSin(const Problem& p, size_t i, double delta, double* c, double* s) {
+// cos and sin of (c0, s0) rotated by delta without trigonometric calls for the small angles that
+// azimuth noise gives (series to the 6th order: error < 1e-13 for |delta| < 0.05).
+inline void Rotate(double c0, double s0, double delta, double* c, double* s) {
   double cd, sd;
   if (std::abs(delta) < 0.05) {
     const double d2 = delta * delta;
@@ -81,103 +66,153 @@ inline void CosSin(const Problem& p, size_t i, double delta, double* c, double* 
     cd = std::cos(delta);
     sd = std::sin(delta);
   }
-  *c = p.cos0[i] * cd - p.sin0[i] * sd;
-  *s = p.sin0[i] * cd + p.cos0[i] * sd;
+  *c = c0 * cd - s0 * sd;
+  *s = s0 * cd + c0 * sd;
 }
 
-// Model value f, azimuth derivative h and gradient g (optional) at (cos, sin).
-inline void Eval(const OdrObservation& o, double c, double s, const Eigen::Vector3d& x, double* f,
-                 double* h, Eigen::Vector3d* g) {
-  const double vsx = x[1] - x[0] * o.sensor_y_m;
-  const double vsy = x[2] + x[0] * o.sensor_x_m;
-  *f = c * vsx + s * vsy;
-  *h = -s * vsx + c * vsy;
-  if (g != nullptr) *g = Eigen::Vector3d(o.sensor_x_m * s - o.sensor_y_m * c, c, s);
-}
+// Symmetric 3x3 sum of weighted outer products w g g^T (the six distinct entries).
+struct SymmetricSum3 {
+  double xx = 0.0, xy = 0.0, xz = 0.0, yy = 0.0, yz = 0.0, zz = 0.0;
+  void Add(double w, double g0, double g1, double g2) {
+    const double w0 = w * g0, w1 = w * g1;
+    xx += w0 * g0;
+    xy += w0 * g1;
+    xz += w0 * g2;
+    yy += w1 * g1;
+    yz += w1 * g2;
+    zz += w * g2 * g2;
+  }
+  Eigen::Matrix3d Full() const {
+    Eigen::Matrix3d m;
+    m << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    return m;
+  }
+};
 
-double Cost(const Problem& p, const Eigen::Vector3d& x, const std::vector<double>& delta) {
+// The linearisation of the ODR cost at (x, delta): the arrowhead normal matrix
+//   [A  C^T; C  D] (A = sum g_i g_i^T, C with rows cross_i = h_i g_i, D diagonal d_i), the
+// gradient (grad_x, b) and the cost, kept as the sums that the reduced 3x3 system needs:
+//   schur_sum = sum_i cross_i cross_i^T / d_i = sum_i (h_i^2 / d_i) g_i g_i^T,
+//   rhs_sum = sum_i cross_i b_i / d_i.
+// A Levenberg-Marquardt damping of D by (1 + lambda) divides both sums by (1 + lambda), so the
+// damped reduced system of every attempt costs O(1). (g, h normalised by sigma_y.) The per-point
+// terms (h_i, d_i, b_i) are recomputed where needed rather than stored: the sweeps are bound by
+// memory traffic, not arithmetic.
+struct Linearization {
+  SymmetricSum3 a, schur_sum;
+  Eigen::Vector3d grad_x = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rhs_sum = Eigen::Vector3d::Zero();
   double cost = 0.0;
-  const auto& obs = *p.observations;
-  for (size_t i = 0; i < obs.size(); ++i) {
-    double c, s, f, h;
-    CosSin(p, i, delta[i], &c, &s);
-    Eval(obs[i], c, s, x, &f, &h, nullptr);
-    const double e = (p.y[i] - f) / obs[i].sigma_velocity_mps;
-    const double d = delta[i] / obs[i].sigma_azimuth_rad;
-    cost += e * e + d * d;
-  }
-  return cost;
+};
+
+// One observation as the iterations read it (contiguous).
+struct Point {
+  double cos0 = 1.0, sin0 = 0.0;  // cos/sin of the observed (compensated) azimuth.
+  double y = 0.0;                 // Observed (compensated) velocity.
+  double sensor_x_m = 0.0, sensor_y_m = 0.0;
+  double inv_sy = 1.0, inv_st = 1.0;  // 1 / sigma_y, 1 / sigma_theta.
+};
+
+// The terms of point p at the foot point theta + delta under x.
+struct PointTerms {
+  double c, s;       // cos/sin at the foot point.
+  double f, h;       // Model value and azimuth derivative there.
+  double g0, g1, g2; // -de/dx (normalised).
+  double hi;         // -de/ddelta (normalised).
+  double e;          // Normalised velocity residual.
+  double d, b;       // Diagonal of D and J_delta^T r.
+};
+
+inline PointTerms TermsAt(const Point& p, const Eigen::Vector3d& x, double delta, double c,
+                          double s) {
+  PointTerms t;
+  t.c = c;
+  t.s = s;
+  const double vsx = x[1] - x[0] * p.sensor_y_m;  // Sensor velocity in the vehicle frame.
+  const double vsy = x[2] + x[0] * p.sensor_x_m;
+  t.f = c * vsx + s * vsy;
+  t.h = -s * vsx + c * vsy;
+  t.g0 = (p.sensor_x_m * s - p.sensor_y_m * c) * p.inv_sy;
+  t.g1 = c * p.inv_sy;
+  t.g2 = s * p.inv_sy;
+  t.hi = t.h * p.inv_sy;
+  t.e = (p.y - t.f) * p.inv_sy;
+  const double inv_st2 = p.inv_st * p.inv_st;
+  t.d = t.hi * t.hi + inv_st2;
+  t.b = -t.hi * t.e + delta * inv_st2;
+  return t;
 }
 
-// For fixed x, each delta_i minimises its own 1D cost: a few safeguarded Newton steps. This
-// makes the outer iteration a variable projection (the joint Gauss-Newton step alone converges
-// only linearly when the azimuth noise is wide).
-void RefineDeltas(const Problem& p, const Eigen::Vector3d& x, std::vector<double>* delta) {
-  const auto& obs = *p.observations;
-  for (size_t i = 0; i < obs.size(); ++i) {
-    const double inv_sy2 = 1.0 / (obs[i].sigma_velocity_mps * obs[i].sigma_velocity_mps);
-    const double inv_st2 = 1.0 / (obs[i].sigma_azimuth_rad * obs[i].sigma_azimuth_rad);
-    double d = (*delta)[i];
-    for (int k = 0; k < 3; ++k) {
-      double c, s, f, h;
-      CosSin(p, i, d, &c, &s);
-      Eval(obs[i], c, s, x, &f, &h, nullptr);
-      const double e = p.y[i] - f;
-      const double grad = -e * h * inv_sy2 + d * inv_st2;      // Half the derivative.
-      const double hess = std::max(h * h * inv_sy2 + e * f * inv_sy2 + inv_st2, 0.1 * inv_st2);
-      const double step = grad / hess;
-      d -= step;
-      // Newton converges quadratically: after a step below 1e-7 rad the remaining error is of
-      // order 1e-14 rad.
-      if (std::abs(step) < 1e-7) break;
+inline PointTerms TermsAt(const Point& p, const Eigen::Vector3d& x, double delta) {
+  double c, s;
+  Rotate(p.cos0, p.sin0, delta, &c, &s);
+  return TermsAt(p, x, delta, c, s);
+}
+
+// Adds a point's terms to `lin`.
+inline void Accumulate(const PointTerms& t, double delta, double inv_st, Linearization* lin) {
+  const double hi_over_d = t.hi / t.d;
+  lin->a.Add(1.0, t.g0, t.g1, t.g2);
+  lin->schur_sum.Add(t.hi * hi_over_d, t.g0, t.g1, t.g2);
+  const double wr = hi_over_d * t.b;
+  lin->rhs_sum += Eigen::Vector3d(wr * t.g0, wr * t.g1, wr * t.g2);
+  lin->grad_x -= Eigen::Vector3d(t.e * t.g0, t.e * t.g1, t.e * t.g2);  // J_x^T r
+  const double dn = delta * inv_st;
+  lin->cost += t.e * t.e + dn * dn;
+}
+
+// For fixed x, delta minimises the point's own 1D cost: safeguarded Newton steps (exact second
+// derivative, so quadratic convergence). This makes the outer iteration a variable projection
+// (the joint Gauss-Newton step alone converges only linearly when the azimuth noise is wide).
+// Stops at the first Newton step below 1e-7 rad without taking it (the remaining error is that
+// small) and adds the point at the returned delta to `lin` from the same evaluation.
+double RefineDeltaAndAccumulate(const Point& p, const Eigen::Vector3d& x, double d,
+                                Linearization* lin) {
+  const double inv_sy2 = p.inv_sy * p.inv_sy;
+  const double inv_st2 = p.inv_st * p.inv_st;
+  for (int k = 0; k < 3; ++k) {
+    const PointTerms t = TermsAt(p, x, d);
+    const double e = p.y - t.f;
+    const double grad = -e * t.h * inv_sy2 + d * inv_st2;      // Half the derivative.
+    const double hess = std::max(t.h * t.h * inv_sy2 + e * t.f * inv_sy2 + inv_st2, 0.1 * inv_st2);
+    const double step = grad / hess;
+    if (std::abs(step) < 1e-7) {
+      Accumulate(t, d, p.inv_st, lin);
+      return d;
     }
-    (*delta)[i] = d;
+    d -= step;
   }
+  Accumulate(TermsAt(p, x, d), d, p.inv_st, lin);
+  return d;
 }
 
-// Levenberg-Marquardt on (x, delta) with the arrowhead normal matrix reduced to 3x3.
-// Returns the Schur complement at the solution (the information of x, delta marginalised).
-Eigen::Matrix3d Fit(const Problem& p, const OdrOptions& options, Eigen::Vector3d* x,
-                    std::vector<double>* delta, int* iterations, bool* converged,
-                    double* final_cost) {
-  const auto& obs = *p.observations;
-  const size_t n = obs.size();
-  std::vector<double> d_diag(n), b(n), new_delta(n);
-  std::vector<Eigen::Vector3d> cross(n);
+// Levenberg-Marquardt on (x, delta) with the arrowhead normal matrix reduced to 3x3. One pass
+// over the points per attempt: the step of each delta_i (from its terms at the current point),
+// its Newton refinement, and the cost and linearisation at the new point (kept when the step is
+// accepted). On return `lin` is the linearisation at the solution; its undamped Schur
+// complement is the information of x.
+void Fit(const std::vector<Point>& points, const OdrOptions& options, int max_iterations,
+         Eigen::Vector3d* x, std::vector<double>* delta, int* iterations, bool* converged,
+         Linearization* lin, std::vector<double>* new_delta) {
+  const size_t n = points.size();
+  new_delta->resize(n);
+  *lin = Linearization();
+  for (size_t i = 0; i < n; ++i) {
+    Accumulate(TermsAt(points[i], *x, (*delta)[i]), (*delta)[i], points[i].inv_st, lin);
+  }
   double lambda = 1e-6;
-  double cost = Cost(p, *x, *delta);
   *converged = false;
   int it = 0;
-  for (; it < options.max_iterations; ++it) {
-    // Normal equations J^T J and gradient J^T r at the current point.
-    Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d grad_x = Eigen::Vector3d::Zero();
-    for (size_t i = 0; i < n; ++i) {
-      const double inv_sy = 1.0 / obs[i].sigma_velocity_mps;
-      const double inv_st = 1.0 / obs[i].sigma_azimuth_rad;
-      double c, s, f, hi;
-      Eigen::Vector3d g;
-      CosSin(p, i, (*delta)[i], &c, &s);
-      Eval(obs[i], c, s, *x, &f, &hi, &g);
-      g *= inv_sy;                                   // -de/dx
-      hi *= inv_sy;                                  // -de/ddelta
-      const double e = (p.y[i] - f) * inv_sy;
-      a.noalias() += g * g.transpose();
-      cross[i] = g * hi;
-      d_diag[i] = hi * hi + inv_st * inv_st;
-      grad_x -= g * e;                                             // J_x^T r
-      b[i] = -hi * e + (*delta)[i] * inv_st * inv_st;              // J_delta^T r
-    }
+  for (; it < max_iterations; ++it) {
     // Try steps with increasing damping until the cost decreases.
     bool improved = false;
+    const Eigen::Matrix3d a = lin->a.Full();
+    const Eigen::Matrix3d schur_sum = lin->schur_sum.Full();
     for (int attempt = 0; attempt < 20; ++attempt) {
-      Eigen::Matrix3d sm = a + lambda * Eigen::Matrix3d(a.diagonal().asDiagonal());
-      Eigen::Vector3d rhs = -grad_x;
-      for (size_t i = 0; i < n; ++i) {
-        const double dd = d_diag[i] * (1.0 + lambda);
-        sm.noalias() -= cross[i] * cross[i].transpose() / dd;
-        rhs += cross[i] * b[i] / dd;
-      }
+      const double damp = 1.0 / (1.0 + lambda);
+      Eigen::Matrix3d sm =
+          a + lambda * Eigen::Matrix3d(a.diagonal().asDiagonal()) - schur_sum * damp;
+      Eigen::Vector3d rhs = -lin->grad_x + lin->rhs_sum * damp;
       if (options.fix_vy) {  // Remove the third unknown from the reduced system.
         sm.row(2).setZero();
         sm.col(2).setZero();
@@ -185,18 +220,23 @@ Eigen::Matrix3d Fit(const Problem& p, const OdrOptions& options, Eigen::Vector3d
         rhs[2] = 0.0;
       }
       const Eigen::Vector3d dx = sm.ldlt().solve(rhs);
-      for (size_t i = 0; i < n; ++i) {
-        new_delta[i] = (*delta)[i] + (-b[i] - cross[i].dot(dx)) / (d_diag[i] * (1.0 + lambda));
-      }
       const Eigen::Vector3d new_x = *x + dx;
-      RefineDeltas(p, new_x, &new_delta);
-      const double new_cost = Cost(p, new_x, new_delta);
-      if (std::isfinite(new_cost) && new_cost <= cost) {
+      Linearization trial;
+      for (size_t i = 0; i < n; ++i) {
+        const Point& p = points[i];
+        const double d_i = (*delta)[i];
+        const PointTerms t = TermsAt(p, *x, d_i);
+        const double cross_dx = t.hi * (t.g0 * dx[0] + t.g1 * dx[1] + t.g2 * dx[2]);
+        const double step = (-t.b - cross_dx) * damp / t.d;
+        (*new_delta)[i] = RefineDeltaAndAccumulate(p, new_x, d_i + step, &trial);
+      }
+      const double new_cost = trial.cost;
+      if (std::isfinite(new_cost) && new_cost <= lin->cost) {
         const double step = dx.norm() / std::max(1e-12, x->norm());
-        const double drop = (cost - new_cost) / std::max(1e-300, cost);
+        const double drop = (lin->cost - new_cost) / std::max(1e-300, lin->cost);
         *x = new_x;
-        delta->swap(new_delta);
-        cost = new_cost;
+        delta->swap(*new_delta);
+        *lin = trial;
         lambda = std::max(1e-12, lambda * 0.1);
         improved = true;
         if (step < options.relative_tolerance || drop < options.relative_tolerance) {
@@ -211,27 +251,7 @@ Eigen::Matrix3d Fit(const Problem& p, const OdrOptions& options, Eigen::Vector3d
     }
     if (*converged) break;
   }
-  // Schur complement of the undamped normal matrix at the solution.
-  Eigen::Matrix3d schur = Eigen::Matrix3d::Zero();
-  for (size_t i = 0; i < n; ++i) {
-    const double inv_sy = 1.0 / obs[i].sigma_velocity_mps;
-    const double inv_st = 1.0 / obs[i].sigma_azimuth_rad;
-    double c, s, f, hi;
-    Eigen::Vector3d g;
-    CosSin(p, i, (*delta)[i], &c, &s);
-    Eval(obs[i], c, s, *x, &f, &hi, &g);
-    g *= inv_sy;
-    hi *= inv_sy;
-    const double dd = hi * hi + inv_st * inv_st;
-    schur.noalias() += g * g.transpose() - (g * hi) * (g * hi).transpose() / dd;
-  }
-  if (options.fix_vy) {
-    schur.row(2).setZero();
-    schur.col(2).setZero();
-  }
   *iterations += it + 1;
-  *final_cost = cost;
-  return schur;
 }
 
 }  // namespace
@@ -241,54 +261,88 @@ OdrResult SolveOdr(const std::vector<OdrObservation>& observations, const Eigen:
   OdrResult result;
   const size_t n = observations.size();
   if (n < 4) return result;
-  Problem p{&observations, {}, {}, {}, {}};
-  p.theta.resize(n);
-  p.y.resize(n);
+  std::vector<Point> points(n);
   for (size_t i = 0; i < n; ++i) {
-    p.theta[i] = observations[i].azimuth_rad;
-    p.y[i] = observations[i].velocity_mps;
+    const auto& o = observations[i];
+    const double azimuth_rad = o.azimuth_rad;  // A local: the compiler fuses cos and sin.
+    Point& p = points[i];
+    p.cos0 = std::cos(azimuth_rad);
+    p.sin0 = std::sin(azimuth_rad);
+    p.y = o.velocity_mps;
+    p.sensor_x_m = o.sensor_x_m;
+    p.sensor_y_m = o.sensor_y_m;
+    p.inv_sy = 1.0 / o.sigma_velocity_mps;
+    p.inv_st = 1.0 / o.sigma_azimuth_rad;
   }
-  p.UpdateTrig();
   Eigen::Vector3d x = start;
   if (options.fix_vy) x[2] = options.fixed_vy_mps;
-  std::vector<double> delta(n, 0.0);
+  std::vector<double> delta(n, 0.0), new_delta;
   bool converged = false;
-  double cost = 0.0;
-  Eigen::Matrix3d schur = Fit(p, options, &x, &delta, &result.iterations, &converged, &cost);
-
+  Linearization lin;
   const int passes = options.bias_compensation ? options.compensation_passes : 0;
+  // With compensation, the first fit only places the foot points at which the observations are
+  // moved: one step from the start (the effective-variance solution of the odometry is within
+  // 1e-4 of the ODR), since the compensated fit converges from there. Without, it is the fit.
+  const int first_iterations = passes > 0 ? 1 : options.max_iterations;
+  Fit(points, options, first_iterations, &x, &delta, &result.iterations, &converged, &lin,
+      &new_delta);
+
+  std::vector<double> shift(n, 0.0);  // Azimuth shift of each observation so far.
   for (int pass = 0; pass < passes; ++pass) {
     // Move each observation by kappa/2 along the normal of the fitted curve at its foot point
     // (coordinates normalised by the sigmas), undoing the expected scatter to the convex side.
     double largest_shift = 0.0;  // In units of the sigmas.
     for (size_t i = 0; i < n; ++i) {
       const auto& o = observations[i];
-      const double th = o.azimuth_rad + delta[i];
-      const double w1 = DopplerModelAzimuthDerivative(o, th, x) * o.sigma_azimuth_rad /
-                        o.sigma_velocity_mps;                        // dw/du
-      const double w2 = -DopplerModel(o, th, x) * o.sigma_azimuth_rad * o.sigma_azimuth_rad /
+      Point& p = points[i];
+      const PointTerms t = TermsAt(p, x, delta[i]);  // At the foot point.
+      const double w1 = t.h * o.sigma_azimuth_rad / o.sigma_velocity_mps;  // dw/du
+      const double w2 = -t.f * o.sigma_azimuth_rad * o.sigma_azimuth_rad /
                         o.sigma_velocity_mps;                        // d2w/du2 (f'' = -f)
       const double norm = std::sqrt(1.0 + w1 * w1);
       const double kappa = w2 / (norm * norm * norm);
-      p.theta[i] = o.azimuth_rad + 0.5 * kappa * (-w1 / norm) * o.sigma_azimuth_rad;
-      p.y[i] = o.velocity_mps + 0.5 * kappa * (1.0 / norm) * o.sigma_velocity_mps;
+      const double new_shift = 0.5 * kappa * (-w1 / norm) * o.sigma_azimuth_rad;
+      p.y = o.velocity_mps + 0.5 * kappa * (1.0 / norm) * o.sigma_velocity_mps;
       largest_shift = std::max(largest_shift, std::abs(0.5 * kappa));
+      // The new azimuth theta + new_shift, and delta relative to it: the same foot point.
+      Rotate(t.c, t.s, -(delta[i] + shift[i]) + new_shift, &p.cos0, &p.sin0);
+      delta[i] += shift[i] - new_shift;
+      shift[i] = new_shift;
     }
     // Shifts below 1e-3 sigma change the estimate far below its own uncertainty: skip the refit
-    // (the usual case for datasheet azimuth noise; it matters for wide azimuth noise).
-    if (largest_shift < options.min_compensation_shift_sigmas) break;
-    // delta is relative to the shifted azimuths: keep the same foot points.
-    for (size_t i = 0; i < n; ++i) delta[i] = observations[i].azimuth_rad + delta[i] - p.theta[i];
-    p.UpdateTrig();
-    schur = Fit(p, options, &x, &delta, &result.iterations, &converged, &cost);
+    // (the usual case for datasheet azimuth noise; it matters for wide azimuth noise). The first
+    // fit is then the fit: it converges on the observations as measured.
+    if (largest_shift < options.min_compensation_shift_sigmas) {
+      if (pass == 0 && !converged) {
+        for (size_t i = 0; i < n; ++i) {
+          const auto& o = observations[i];
+          Point& p = points[i];
+          p.cos0 = std::cos(o.azimuth_rad);
+          p.sin0 = std::sin(o.azimuth_rad);
+          p.y = o.velocity_mps;
+          delta[i] += shift[i];
+        }
+        Fit(points, options, options.max_iterations, &x, &delta, &result.iterations, &converged,
+            &lin, &new_delta);
+      }
+      break;
+    }
+    Fit(points, options, options.max_iterations, &x, &delta, &result.iterations, &converged,
+        &lin, &new_delta);
   }
 
+  // Schur complement of the undamped normal matrix at the solution.
+  Eigen::Matrix3d schur = lin.a.Full() - lin.schur_sum.Full();
+  if (options.fix_vy) {
+    schur.row(2).setZero();
+    schur.col(2).setZero();
+  }
   result.converged = converged && x.allFinite();
   result.motion = x;
-  result.cost = cost;
+  result.cost = lin.cost;
   const int num_unknowns = options.fix_vy ? 2 : 3;
   result.residual_variance =
-      cost / std::max<double>(1.0, static_cast<double>(n) - num_unknowns);
+      result.cost / std::max<double>(1.0, static_cast<double>(n) - num_unknowns);
   const Eigen::Matrix2d schur2 = schur.topLeftCorner<2, 2>();
   Eigen::FullPivLU<Eigen::Matrix3d> lu(schur);
   Eigen::FullPivLU<Eigen::Matrix2d> lu2(schur2);

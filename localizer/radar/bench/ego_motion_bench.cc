@@ -1,10 +1,13 @@
 // One odometry cycle (Steps 1-3a + 4a) with 6 radars and 100-200 detections each, 20 % movers,
 // unsynchronised scans, as the paper's car sees them. Run with
 //   radar_odometry_bench --benchmark_repetitions=30 --benchmark_report_aggregates_only=true
-// and read the median; the p99 is printed by BM_CycleLatency's counters.
+// and read the median; the counters give the median and p99 of one cycle's CPU time of this
+// thread (median_ms, p99_ms: not inflated by other processes on a shared machine) and the p99 of
+// its wall time (p99_wall_ms).
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -15,6 +18,18 @@
 namespace {
 
 using rl::radar::RadarOdometry;
+
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())))];
+}
 using rl::radar::RadarOdometryOptions;
 
 struct Fixture {
@@ -37,7 +52,7 @@ struct Fixture {
 // Runs the odometry over a 6 s scene; each iteration is one cycle (scans added + computed).
 void RunCycles(benchmark::State& state, RadarOdometryOptions::Method method) {
   Fixture f(static_cast<int>(state.range(0)), method);
-  std::vector<double> latencies_ms;
+  std::vector<double> cpu_ms, wall_ms;
   RadarOdometry odometry(f.sensors, f.options);
   size_t next = 0;
   double t_end = f.drive.scans.front().t.seconds + f.options.window_s;
@@ -51,22 +66,21 @@ void RunCycles(benchmark::State& state, RadarOdometryOptions::Method method) {
       state.ResumeTiming();
     }
     const auto start = std::chrono::steady_clock::now();
+    const double start_cpu_ms = ThreadCpuMs();
     while (next < f.drive.scans.size() && f.drive.scans[next].t.seconds <= t_end) {
       benchmark::DoNotOptimize(odometry.AddScan(f.drive.scans[next]));
       ++next;
     }
     auto cycle = odometry.ComputeCycle(rl::Timestamp(t_end));
     benchmark::DoNotOptimize(cycle.motion);
-    latencies_ms.push_back(
+    cpu_ms.push_back(ThreadCpuMs() - start_cpu_ms);
+    wall_ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
     t_end += 1.0 / f.options.output_rate_hz;
   }
-  std::sort(latencies_ms.begin(), latencies_ms.end());
-  if (!latencies_ms.empty()) {
-    state.counters["median_ms"] = latencies_ms[latencies_ms.size() / 2];
-    state.counters["p99_ms"] = latencies_ms[std::min(latencies_ms.size() - 1,
-                                                     latencies_ms.size() * 99 / 100)];
-  }
+  state.counters["median_ms"] = Quantile(cpu_ms, 0.5);
+  state.counters["p99_ms"] = Quantile(cpu_ms, 0.99);
+  state.counters["p99_wall_ms"] = Quantile(wall_ms, 0.99);
 }
 
 void BM_KellnerCycle(benchmark::State& state) { RunCycles(state, RadarOdometryOptions::Method::kKellner); }
