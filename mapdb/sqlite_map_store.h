@@ -71,6 +71,7 @@ class SqliteMapStore final : public MapStore {
   // Write path (sqlite_map_store_write.cc).
   Status ApplyUpsert(const Landmark& in, WriteState* st, LandmarkId* out_id, EditResult* result);
   Status ApplyRetire(LandmarkId id, WriteState* st, EditResult* result);
+  Status FlushPendingRows(WriteState* st);  // Bulk load: the rows waiting for their INSERT.
   Status FinishWrite(const EditBatch& batch, WriteState* st);
 
   std::string path_;

@@ -1,5 +1,6 @@
 // The write path of SqliteMapStore: one EditBatch = one transaction = one revision.
 
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <map>
@@ -39,6 +40,19 @@ struct SqliteMapStore::WriteState {
   Statement* bulk_add = nullptr;
   TileId range_tile;
   std::string drives_scratch, geometry_scratch;  // BindLandmark's buffers.
+  // Bulk load: new rows wait here and go in kRowsPerInsert at a time (one multi-row INSERT
+  // costs the statement's fixed overhead once; ~5 % of a bulk load).
+  struct PendingRow {
+    const Landmark* landmark = nullptr;
+    TileId master;
+    uint64_t hash = 0;
+    LandmarkId id;
+    std::string drives, geometry;
+  };
+  static constexpr int kRowsPerInsert = 32;
+  std::array<PendingRow, kRowsPerInsert> pending;
+  int num_pending = 0;
+  Statement* insert_many = nullptr;
   int64_t range_first_id = 0, range_last_id = -1;  // Empty while last < first.
 };
 
@@ -50,33 +64,51 @@ constexpr const char* kLandmarkValues =
     " dataset = ?12, drive_ids = ?13, observation_count = ?14, first_seen_unix_s = ?15,"
     " last_seen_unix_s = ?16, properties = ?17";
 
+constexpr const char* kInsertColumns =
+    "INSERT INTO landmarks (source_id, class, state, master_tile, revision, content_hash,"
+    " geometry, cov_ee_m2, cov_en_m2, cov_nn_m2, source, dataset, drive_ids, observation_count,"
+    " first_seen_unix_s, last_seen_unix_s, properties, id) VALUES ";
+
+// "(?b+1, ..., ?b+18), ..." for `rows` rows.
+std::string InsertSql(int rows) {
+  std::string sql = kInsertColumns;
+  for (int r = 0; r < rows; ++r) {
+    sql += r == 0 ? "(" : ", (";
+    for (int k = 1; k <= 18; ++k) {
+      sql += "?" + std::to_string(18 * r + k) + (k < 18 ? ", " : ")");
+    }
+  }
+  return sql;
+}
+
 // Binds without copies: `l`, `*drives` and `*geometry` (scratch buffers that the caller keeps)
 // must outlive the statement's step.
+// Parameters base + 1 .. base + 17 (base = 18 * row for a row of a multi-row insert).
 void BindLandmark(const Landmark& l, TileId master, Revision rev, uint64_t hash, Statement* s,
-                  std::string* drives, std::string* geometry) {
+                  std::string* drives, std::string* geometry, int base = 0) {
   drives->clear();
   for (size_t i = 0; i < l.provenance.drive_ids.size(); ++i) {
     if (i > 0) *drives += '\n';
     *drives += l.provenance.drive_ids[i];
   }
   *geometry = sqlite::EncodeGeometry(l.geometry_wgs84);
-  s->BindTextNoCopy(1, l.provenance.source_id)
-      .Bind(2, int64_t{static_cast<int>(l.landmark_class)})
-      .Bind(3, int64_t{static_cast<int>(l.state)})
-      .Bind(4, static_cast<int64_t>(master.value()))
-      .Bind(5, rev.value())
-      .Bind(6, static_cast<int64_t>(hash))
-      .BindBlobNoCopy(7, geometry->data(), geometry->size())
-      .Bind(8, l.covariance_en_m2(0, 0))
-      .Bind(9, 0.5 * (l.covariance_en_m2(0, 1) + l.covariance_en_m2(1, 0)))
-      .Bind(10, l.covariance_en_m2(1, 1))
-      .Bind(11, int64_t{static_cast<int>(l.provenance.source)})
-      .BindTextNoCopy(12, l.provenance.dataset)
-      .BindTextNoCopy(13, *drives)
-      .Bind(14, l.evidence.observation_count)
-      .Bind(15, l.evidence.first_seen.seconds)
-      .Bind(16, l.evidence.last_seen.seconds)
-      .BindTextNoCopy(17, l.properties_json);
+  s->BindTextNoCopy(base + 1, l.provenance.source_id)
+      .Bind(base + 2, int64_t{static_cast<int>(l.landmark_class)})
+      .Bind(base + 3, int64_t{static_cast<int>(l.state)})
+      .Bind(base + 4, static_cast<int64_t>(master.value()))
+      .Bind(base + 5, rev.value())
+      .Bind(base + 6, static_cast<int64_t>(hash))
+      .BindBlobNoCopy(base + 7, geometry->data(), geometry->size())
+      .Bind(base + 8, l.covariance_en_m2(base + 0, 0))
+      .Bind(base + 9, 0.5 * (l.covariance_en_m2(base + 0, 1) + l.covariance_en_m2(base + 1, 0)))
+      .Bind(base + 10, l.covariance_en_m2(base + 1, 1))
+      .Bind(base + 11, int64_t{static_cast<int>(l.provenance.source)})
+      .BindTextNoCopy(base + 12, l.provenance.dataset)
+      .BindTextNoCopy(base + 13, *drives)
+      .Bind(base + 14, l.evidence.observation_count)
+      .Bind(base + 15, l.evidence.first_seen.seconds)
+      .Bind(base + 16, l.evidence.last_seen.seconds)
+      .BindTextNoCopy(base + 17, l.properties_json);
 }
 
 GeoBox BoxOf(const std::vector<LatLon>& g) {
@@ -211,13 +243,7 @@ StatusOr<EditResult> SqliteMapStore::Apply(const EditBatch& batch) {
   RL_ASSIGN_OR_RETURN(st.find, c->Prepare(std::string("SELECT content_hash, ") +
                                           sqlite::kLandmarkColumns +
                                           " FROM landmarks WHERE source_id = ?1"));
-  RL_ASSIGN_OR_RETURN(
-      st.insert,
-      c->Prepare("INSERT INTO landmarks (source_id, class, state, master_tile, revision,"
-                 " content_hash, geometry, cov_ee_m2, cov_en_m2, cov_nn_m2, source, dataset,"
-                 " drive_ids, observation_count, first_seen_unix_s, last_seen_unix_s,"
-                 " properties, id) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12,"
-                 " ?13, ?14, ?15, ?16, ?17, ?18)"));
+  RL_ASSIGN_OR_RETURN(st.insert, c->Prepare(InsertSql(1)));
   // Changing master_tile moves the row to its new tile's key range.
   RL_ASSIGN_OR_RETURN(st.update, c->Prepare(std::string("UPDATE landmarks SET ") +
                                             kLandmarkValues + " WHERE master_tile = ?19 AND id = ?18"));
@@ -260,6 +286,7 @@ StatusOr<EditResult> SqliteMapStore::Apply(const EditBatch& batch) {
     RL_ASSIGN_OR_RETURN(rebuild, DropBulkLoadIndexes(c));
     st.find = nullptr;
     st.bulk = true;
+    RL_ASSIGN_OR_RETURN(st.insert_many, c->Prepare(InsertSql(WriteState::kRowsPerInsert)));
     RL_ASSIGN_OR_RETURN(st.bulk_add, c->Prepare("INSERT INTO tile_bulk_adds (tile, revision,"
                                                 " first_id, last_id) VALUES (?1, ?2, ?3, ?4)"));
   }
@@ -268,6 +295,7 @@ StatusOr<EditResult> SqliteMapStore::Apply(const EditBatch& batch) {
     Status s = ApplyUpsert(batch.upserts[i], &st, &result.upsert_ids[i], &result);
     if (!s.ok()) return s.WithContext("upsert " + std::to_string(i));
   }
+  RL_RETURN_IF_ERROR(FlushPendingRows(&st).WithContext("bulk load"));
   RL_RETURN_IF_ERROR(WriteBulkRange(st.bulk_add, st.range_tile, st.revision, st.range_first_id,
                                     st.range_last_id));
   for (LandmarkId id : batch.retirements) RL_RETURN_IF_ERROR(ApplyRetire(id, &st, &result));
@@ -324,6 +352,14 @@ Status SqliteMapStore::ApplyUpsert(const Landmark& in, WriteState* st, LandmarkI
     BindLandmark(in, master, st->revision, hash, s, &st->drives_scratch, &st->geometry_scratch);
     s->Bind(18, id.value()).Bind(19, static_cast<int64_t>(old->master_tile.value()));
     RL_RETURN_IF_ERROR(s->Run());
+  } else if (st->bulk) {
+    id = LandmarkId(st->next_id++);
+    WriteState::PendingRow& row = st->pending[static_cast<size_t>(st->num_pending++)];
+    row.landmark = &in;
+    row.master = master;
+    row.hash = hash;
+    row.id = id;
+    if (st->num_pending == WriteState::kRowsPerInsert) RL_RETURN_IF_ERROR(FlushPendingRows(st));
   } else {
     Statement* s = st->insert;
     s->ResetForRebind();
@@ -377,6 +413,23 @@ Status SqliteMapStore::ApplyUpsert(const Landmark& in, WriteState* st, LandmarkI
   ++st->num_changes;
   if (old.has_value()) ++result->modified; else ++result->added;
   *out_id = id;
+  return Status::Ok();
+}
+
+Status SqliteMapStore::FlushPendingRows(WriteState* st) {
+  const bool full = st->num_pending == WriteState::kRowsPerInsert;
+  Statement* s = full ? st->insert_many : st->insert;  // The rest go one by one.
+  for (int r = 0; r < st->num_pending; ++r) {
+    WriteState::PendingRow& row = st->pending[static_cast<size_t>(r)];
+    const int base = full ? 18 * r : 0;
+    if (!full || r == 0) s->ResetForRebind();
+    BindLandmark(*row.landmark, row.master, st->revision, row.hash, s, &row.drives,
+                 &row.geometry, base);
+    s->Bind(base + 18, row.id.value());
+    if (!full) RL_RETURN_IF_ERROR(s->Run());
+  }
+  if (full) RL_RETURN_IF_ERROR(s->Run());
+  st->num_pending = 0;
   return Status::Ok();
 }
 
