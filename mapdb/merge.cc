@@ -438,7 +438,8 @@ class Merger {
     for (const std::vector<int>& cluster : ClusterPoints(points, o_.candidate_cluster_radius_m)) {
       std::vector<const ObsRow*> members;
       for (int i : cluster) members.push_back(open[i]);
-      if (DistinctDrives(members) < o_.min_candidate_drives) continue;
+      const int drives = DistinctDrives(members);
+      if (drives < std::min(o_.min_candidate_drives, o_.min_move_drives)) continue;
       proto::v1::Change change;
       change.set_kind(proto::v1::CHANGE_KIND_ADD);
       change.set_status(proto::v1::CHANGE_STATUS_PENDING);
@@ -450,10 +451,12 @@ class Merger {
       RL_RETURN_IF_ERROR(FillAddition(cls, members, &change));
       const LatLon at{change.after().geometry_wgs84(0).lat_deg(), change.after().geometry_wgs84(0).lon_deg()};
       RL_ASSIGN_OR_RETURN(const std::optional<Landmark> moved, MissedLandmarkNear(cls, at));
-      if (moved) {
+      if (moved && drives >= o_.min_move_drives) {
         RL_RETURN_IF_ERROR(ProposeMoveTo(*moved, members, seqs, ids));
         continue;
       }
+      // A new landmark needs more drives than a move (which the misses at the old place back).
+      if (drives < o_.min_candidate_drives) continue;
       RL_ASSIGN_OR_RETURN(const int64_t id, Save(0, change, seqs));
       RL_RETURN_IF_ERROR(SetChangeId(c_, "fleet_candidates", ids, id));
     }

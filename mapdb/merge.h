@@ -33,8 +33,9 @@ struct MergeOptions {
   // A new-landmark cluster within this radius of an active landmark of its class that drives
   // missed where the map has it (negative evidence from at least min_moved_negative_drives
   // drives since it was last seen) is that landmark moved: a move is proposed instead of an add
-  // (and a pending retirement of it withdrawn). 0: off. Larger: a truly new landmark next to a
-  // vanished one is taken for a move of it.
+  // (and a pending retirement of it withdrawn); such a cluster needs min_move_drives drives, not
+  // min_candidate_drives. 0: off. Larger: a truly new landmark next to a vanished one is taken for
+  // a move of it.
   double moved_search_radius_m = 3.5;
   int min_moved_negative_drives = 1;
   // Retirement: P(exists) below this, misses from this many drives, spread over this long.

@@ -73,7 +73,9 @@ TEST_F(MergeMoveTest, CandidatesNextToAMissedLandmarkMoveIt) {
   ASSERT_EQ(pending.size(), 1u);  // The move, and no retirement beside it (withdrawn).
   EXPECT_EQ(pending[0].kind(), proto::v1::CHANGE_KIND_MOVE);
   EXPECT_EQ(pending[0].landmark_id(), map_.ids[0].value());
-  EXPECT_EQ(pending[0].evidence().drive_count(), 3);
+  // Proposed after the second drive (min_move_drives); the third drive's lone candidate joins no
+  // pending move (after the approval such candidates are absorbed by the moved landmark).
+  EXPECT_EQ(pending[0].evidence().drive_count(), 2);
   ASSERT_TRUE(review_->Approve(pending[0].id(), "alice", "moved", kT0).ok());
   const StatusOr<Landmark> moved = map_.store->GetLandmark(map_.ids[0]);
   ASSERT_TRUE(moved.ok());
@@ -82,6 +84,22 @@ TEST_F(MergeMoveTest, CandidatesNextToAMissedLandmarkMoveIt) {
   // The misses at the old place do not retire it at the new one.
   ASSERT_TRUE(RunMerge(*map_.store, *map_.fleet, *review_, options_, kT0).ok());
   EXPECT_TRUE(Pending().empty());
+}
+
+TEST_F(MergeMoveTest, TwoDrivesSufficeForAMoveButNotForAnAddition) {
+  const LatLon moved_to = Offset(kCentre, 2.0, 0.0), elsewhere = Offset(kCentre, 15.0, 0.0);
+  for (int d = 0; d < 2; ++d) {
+    auto b = MakeBatch("b" + std::to_string(d), "drive-" + std::to_string(d), "car-" + std::to_string(d),
+                       3600.0 * d);
+    AddCandidate(&b, "moved", proto::v1::LANDMARK_CLASS_TREE, moved_to, 0.1, kT0 + 3600.0 * d);
+    AddCandidate(&b, "new", proto::v1::LANDMARK_CLASS_TREE, elsewhere, 0.1, kT0 + 3600.0 * d);
+    AddNegative(&b, map_.ids[0], 4.0, kT0 + 3600.0 * d + 1.0);
+    ASSERT_TRUE(map_.fleet->Ingest(b, "car", kT0).ok());
+    ASSERT_TRUE(RunMerge(*map_.store, *map_.fleet, *review_, options_, kT0).ok());
+    const auto pending = Pending();
+    ASSERT_EQ(pending.size(), d == 1 ? 1u : 0u) << "after drive " << d;
+  }
+  EXPECT_EQ(Pending()[0].kind(), proto::v1::CHANGE_KIND_MOVE);
 }
 
 TEST_F(MergeMoveTest, CandidatesNextToALandmarkNobodyMissedAreAnAddition) {
