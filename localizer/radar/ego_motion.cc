@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <set>
 #include <string>
 
@@ -107,9 +108,10 @@ struct Equation {
 //   v^D_j -> v^D_j - Delta v_j,  M_j -> M_j^{T_odo} (azimuths + Delta psi_j),
 //   Delta v_j = M_j S_j x(T_j) - M_j^{T_odo} S_j x(T_odo),  Delta psi_j = psi(T_j) - psi(T_odo),
 // with x(tau) and psi(tau) extrapolated from the last cycles (`prior`).
-std::vector<Equation> BuildSystem(const std::vector<ScanInput>& window, Timestamp t_odo,
-                                  const MotionPrior* prior, bool time_sync) {
-  std::vector<Equation> eqs;
+void BuildSystem(const std::vector<ScanInput>& window, Timestamp t_odo, const MotionPrior* prior,
+                 bool time_sync, std::vector<Equation>* out) {
+  std::vector<Equation>& eqs = *out;
+  eqs.clear();
   size_t total = 0;
   for (const auto& in : window) total += in.scan->detections.size();
   eqs.reserve(total);
@@ -153,7 +155,6 @@ std::vector<Equation> BuildSystem(const std::vector<ScanInput>& window, Timestam
       eqs.push_back(e);
     }
   }
-  return eqs;
 }
 
 // Step 2, first stage: keep the detections whose velocity the vehicle could produce, given the
@@ -174,14 +175,20 @@ void Gate(Timestamp t_odo, const MotionPrior& prior, const EgoMotionOptions& o,
 }
 
 // Step 2, second stage: MSAC on the plane z = a omega + c vx, with z = y - sin(theta) vy_prior.
+// One equation as the 2D MSAC reads it, contiguous: z = a omega + c vx + r, and
+// df/dtheta = p omega - s vx + q.
+struct MsacRow {
+  double a, c, s, z, p, q, var_y, var_theta;
+};
+
+// `rows_buffer`, `threshold_buffer`: reused storage.
 std::vector<int> Msac2d(const std::vector<Equation>& eqs, double vy, double threshold_sigmas,
-                        const EgoMotionOptions& o, Eigen::Vector2d* model_out) {
+                        const EgoMotionOptions& o, Eigen::Vector2d* model_out,
+                        std::vector<MsacRow>* rows_buffer, std::vector<double>* threshold_buffer) {
   const int n = static_cast<int>(eqs.size());
-  // Per equation, contiguous: z = a omega + c vx + r, and df/dtheta = p omega - s vx + q.
-  struct Row {
-    double a, c, s, z, p, q, var_y, var_theta;
-  };
-  std::vector<Row> rows(n);
+  using Row = MsacRow;
+  std::vector<Row>& rows = *rows_buffer;
+  rows.resize(n);
   for (int i = 0; i < n; ++i) {
     const auto& e = eqs[i];
     const auto& ob = e.obs;
@@ -195,7 +202,8 @@ std::vector<int> Msac2d(const std::vector<Equation>& eqs, double vy, double thre
                ob.sigma_azimuth_rad * ob.sigma_azimuth_rad};
   }
   const double k2 = threshold_sigmas * threshold_sigmas;
-  const std::vector<double> threshold_sq(n, k2);
+  std::vector<double>& threshold_sq = *threshold_buffer;
+  threshold_sq.assign(n, k2);
   auto fit = [&](const int* idx, int) -> std::optional<Eigen::Vector2d> {
     const Row& u = rows[idx[0]];
     const Row& v = rows[idx[1]];
@@ -369,8 +377,10 @@ void SelectInliersAndNormalEquations(const std::vector<Equation>& eqs, const Eig
 }
 
 OdrResult FitOdr(const std::vector<Equation>& eqs, const std::vector<int>& idx,
-                 const Eigen::Vector3d& start, double fixed_vy, const EgoMotionOptions& o) {
-  std::vector<OdrObservation> obs;
+                 const Eigen::Vector3d& start, double fixed_vy, const EgoMotionOptions& o,
+                 std::vector<OdrObservation>* obs_buffer, OdrWorkspace* workspace) {
+  std::vector<OdrObservation>& obs = *obs_buffer;
+  obs.clear();
   obs.reserve(idx.size());
   for (int i : idx) obs.push_back(eqs[i].obs);
   OdrOptions odr = o.odr;
@@ -379,33 +389,54 @@ OdrResult FitOdr(const std::vector<Equation>& eqs, const std::vector<int>& idx,
     odr.fix_vy = true;
     odr.fixed_vy_mps = fixed_vy;
   }
-  return SolveOdr(obs, start, odr);
+  return SolveOdr(obs, start, odr, workspace);
 }
 
 }  // namespace
+
+struct EgoMotionWorkspace::Buffers {
+  std::vector<Equation> eqs;
+  std::vector<MsacRow> msac_rows;
+  std::vector<double> msac_threshold_sq, normalised_residuals;
+  std::vector<OdrObservation> odr_observations;
+  OdrWorkspace odr;
+};
+EgoMotionWorkspace::EgoMotionWorkspace() : buffers_(std::make_unique<Buffers>()) {}
+EgoMotionWorkspace::~EgoMotionWorkspace() = default;
+EgoMotionWorkspace::EgoMotionWorkspace(const EgoMotionWorkspace&)
+    : buffers_(std::make_unique<Buffers>()) {}
+EgoMotionWorkspace& EgoMotionWorkspace::operator=(const EgoMotionWorkspace&) { return *this; }
+EgoMotionWorkspace::EgoMotionWorkspace(EgoMotionWorkspace&&) noexcept = default;
+EgoMotionWorkspace& EgoMotionWorkspace::operator=(EgoMotionWorkspace&&) noexcept = default;
 
 namespace {
 EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_odo,
                             const MotionPrior* prior, const EgoMotionOptions& options,
                             std::vector<InlierRef>* inliers,
+                            EgoMotionWorkspace::Buffers* ws,
                             const Eigen::Vector3d* hypothesis = nullptr);
 }  // namespace
 
 EgoMotion EstimateEgoMotionAround(const std::vector<ScanInput>& window, Timestamp t_odo,
                                   const MotionPrior& prior, const Eigen::Vector3d& hypothesis,
                                   const EgoMotionOptions& options,
-                                  std::vector<InlierRef>* inliers) {
-  return EstimateWithPrior(window, t_odo, &prior, options, inliers, &hypothesis);
+                                  std::vector<InlierRef>* inliers,
+                                  EgoMotionWorkspace* workspace) {
+  EgoMotionWorkspace local;
+  EgoMotionWorkspace::Buffers& ws = (workspace != nullptr ? *workspace : local).buffers();
+  return EstimateWithPrior(window, t_odo, &prior, options, inliers, &ws, &hypothesis);
 }
 
 EgoMotion EstimateEgoMotion(const std::vector<ScanInput>& window, Timestamp t_odo,
                             const MotionPrior* prior, const EgoMotionOptions& options,
-                            std::vector<InlierRef>* inliers) {
-  EgoMotion result = EstimateWithPrior(window, t_odo, prior, options, inliers);
+                            std::vector<InlierRef>* inliers, EgoMotionWorkspace* workspace) {
+  EgoMotionWorkspace local;
+  EgoMotionWorkspace::Buffers& ws = (workspace != nullptr ? *workspace : local).buffers();
+  EgoMotion result = EstimateWithPrior(window, t_odo, prior, options, inliers, &ws);
   if (!result.ok() && prior != nullptr) {
     // The prior may be what failed (a wrong v_y or gate after a bad extrapolation): the window
     // alone, with the 3D plane and no gate, before giving up.
-    EgoMotion alone = EstimateWithPrior(window, t_odo, nullptr, options, inliers);
+    EgoMotion alone = EstimateWithPrior(window, t_odo, nullptr, options, inliers, &ws);
     if (alone.ok()) return alone;
   }
   return result;
@@ -414,11 +445,13 @@ EgoMotion EstimateEgoMotion(const std::vector<ScanInput>& window, Timestamp t_od
 namespace {
 EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_odo,
                             const MotionPrior* prior, const EgoMotionOptions& options,
-                            std::vector<InlierRef>* inliers, const Eigen::Vector3d* hypothesis) {
+                            std::vector<InlierRef>* inliers, EgoMotionWorkspace::Buffers* ws,
+                            const Eigen::Vector3d* hypothesis) {
   EgoMotion result;
   result.t = t_odo;
   // Step 1.
-  std::vector<Equation> eqs = BuildSystem(window, t_odo, prior, options.time_sync);
+  std::vector<Equation>& eqs = ws->eqs;
+  BuildSystem(window, t_odo, prior, options.time_sync, &eqs);
   result.num_detections = static_cast<int>(eqs.size());
   // Step 2, first stage.
   if (prior != nullptr && options.gating) Gate(t_odo, *prior, options, &eqs);
@@ -439,12 +472,16 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
       vy_prior = (*hypothesis)[2];
       return SelectInliers(eqs, *hypothesis, threshold_sigmas);
     }
-    if (prior != nullptr) return Msac2d(eqs, vy_prior, threshold_sigmas, options, &plane);
+    if (prior != nullptr) {
+      return Msac2d(eqs, vy_prior, threshold_sigmas, options, &plane, &ws->msac_rows,
+                    &ws->msac_threshold_sq);
+    }
     Eigen::Vector3d m = Eigen::Vector3d::Zero();
     std::vector<int> in = Msac3d(eqs, threshold_sigmas, options, &m);
     if (in.empty()) {  // One radar: the 3D plane is degenerate; no-slip vy = 0 (Kellner 2013).
       vy_prior = 0.0;
-      return Msac2d(eqs, vy_prior, threshold_sigmas, options, &plane);
+      return Msac2d(eqs, vy_prior, threshold_sigmas, options, &plane, &ws->msac_rows,
+                    &ws->msac_threshold_sq);
     }
     plane = m.head<2>();
     vy_prior = m[2];
@@ -462,7 +499,8 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
       Eigen::Vector3d x(plane[0], plane[1], vy_prior);
       if (FitEffectiveVariance(eqs, idx, vy_prior, &x)) plane = x.head<2>();
       if (prior == nullptr) vy_prior = x[2];
-      std::vector<double> z;
+      std::vector<double>& z = ws->normalised_residuals;
+      z.clear();
       z.reserve(eqs.size());
       for (const auto& e : eqs) {
         const double r = e.obs.velocity_mps - e.Model(x);
@@ -524,7 +562,7 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
     }
   }
   // Step 3a: ODRc on the final inliers.
-  OdrResult odr = FitOdr(eqs, idx, start, vy_prior, options);
+  OdrResult odr = FitOdr(eqs, idx, start, vy_prior, options, &ws->odr_observations, &ws->odr);
   result.num_inliers = static_cast<int>(idx.size());
   result.num_sensors = CountSensors(eqs, idx, 1);
   if (!odr.converged) {
@@ -554,7 +592,8 @@ EgoMotion EstimateEgoMotionNaive(const std::vector<ScanInput>& window, Timestamp
                                  std::vector<InlierRef>* inliers) {
   EgoMotion result;
   result.t = t_odo;
-  std::vector<Equation> eqs = BuildSystem(window, t_odo, nullptr, false);
+  std::vector<Equation> eqs;
+  BuildSystem(window, t_odo, nullptr, false, &eqs);
   const int n = static_cast<int>(eqs.size());
   result.num_detections = result.num_gated = n;
   if (n < options.min_inliers) return result;

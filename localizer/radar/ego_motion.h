@@ -9,6 +9,7 @@
 // x forward, y left) expressed in the vehicle frame, at the common time T_odo. Detections are in
 // their sensor frames (azimuth CCW from boresight, Doppler negative when approaching).
 
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -149,11 +150,32 @@ struct InlierRef {
   int detection_index = 0;
 };
 
+// Reusable buffers of EstimateEgoMotion (the window's equations, the MSAC rows, the ODR's
+// arrays), owned by the caller that runs cycle after cycle: allocating and freeing these
+// (100-200 kB with 6 x 200 detections) every cycle made glibc hand the memory back to the kernel
+// and fault it in again, a third of the cycle's time. Scratch only: a copy starts empty.
+class EgoMotionWorkspace {
+ public:
+  EgoMotionWorkspace();
+  ~EgoMotionWorkspace();
+  EgoMotionWorkspace(const EgoMotionWorkspace&);
+  EgoMotionWorkspace& operator=(const EgoMotionWorkspace&);
+  EgoMotionWorkspace(EgoMotionWorkspace&&) noexcept;
+  EgoMotionWorkspace& operator=(EgoMotionWorkspace&&) noexcept;
+  struct Buffers;
+  Buffers& buffers() { return *buffers_; }
+
+ private:
+  std::unique_ptr<Buffers> buffers_;
+};
+
 // Steps 1-3a on one window. `prior` is nullptr on the first cycle (then neither time sync nor
 // gating, and v_y = 0 in Step 2). `inliers` (optional) receives the detections used.
+// `workspace` (optional) lends the buffers.
 EgoMotion EstimateEgoMotion(const std::vector<ScanInput>& window, Timestamp t_odo,
                             const MotionPrior* prior, const EgoMotionOptions& options,
-                            std::vector<InlierRef>* inliers = nullptr);
+                            std::vector<InlierRef>* inliers = nullptr,
+                            EgoMotionWorkspace* workspace = nullptr);
 
 // Steps 1, 2 (gate) and 3a with the consensus of Step 2 replaced by the detections within the
 // inlier band around `hypothesis` (Step 4a's prediction at t_odo): when the majority of a window
@@ -162,7 +184,8 @@ EgoMotion EstimateEgoMotion(const std::vector<ScanInput>& window, Timestamp t_od
 EgoMotion EstimateEgoMotionAround(const std::vector<ScanInput>& window, Timestamp t_odo,
                                   const MotionPrior& prior, const Eigen::Vector3d& hypothesis,
                                   const EgoMotionOptions& options,
-                                  std::vector<InlierRef>* inliers = nullptr);
+                                  std::vector<InlierRef>* inliers = nullptr,
+                                  EgoMotionWorkspace* workspace = nullptr);
 
 // The naive baseline: RANSAC (inlier count, fixed threshold) on the full 3-parameter system and
 // ordinary least squares on the inliers; no time sync, no gate, no ODR, nominal mounting.

@@ -182,7 +182,7 @@ OdometryCycle RadarOdometry::ComputeCycle(Timestamp t_end) {
 
   const std::optional<MotionPrior> prior = Prior(t_odo);
   cycle.raw = EstimateEgoMotion(cycle.window, t_odo, prior ? &*prior : nullptr,
-                                options_.ego_motion, &cycle.inliers);
+                                options_.ego_motion, &cycle.inliers, &workspace_);
 
   // Step 4a: compare with the regression over the previous accepted results.
   Eigen::Vector3d predicted, rate, rms;
@@ -222,7 +222,7 @@ OdometryCycle RadarOdometry::ComputeCycle(Timestamp t_end) {
     // Step 4a, re-selection: the detections that agree with the prediction.
     std::vector<InlierRef> around_inliers;
     EgoMotion around = EstimateEgoMotionAround(cycle.window, t_odo, *prior, predicted,
-                                               options_.ego_motion, &around_inliers);
+                                               options_.ego_motion, &around_inliers, &workspace_);
     if (around.ok() && around.num_inliers >= options_.min_reselected_inliers &&
         around.num_sensors >= 2 && !is_outlier(around)) {
       accept = true;

@@ -133,6 +133,7 @@ class RadarOdometry {
   std::deque<double> noise_scales_;  // Of the last accepted cycles whose scale was not limited.
   double predicting_since_s_ = -1.0;  // T_odo of the first predicted cycle in a row, or -1.
   ScanCheckCounts counts_;
+  EgoMotionWorkspace workspace_;  // Buffers of Steps 1-3a, reused from cycle to cycle.
 };
 
 // Runs `odometry` over time-sorted scans at its output rate, from the first full window to

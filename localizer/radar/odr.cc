@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
@@ -256,12 +257,26 @@ void Fit(const std::vector<Point>& points, const OdrOptions& options, int max_it
 
 }  // namespace
 
+struct OdrWorkspace::Buffers {
+  std::vector<Point> points;
+  std::vector<double> delta, new_delta, shift;
+};
+OdrWorkspace::OdrWorkspace() : buffers_(std::make_unique<Buffers>()) {}
+OdrWorkspace::~OdrWorkspace() = default;
+OdrWorkspace::OdrWorkspace(const OdrWorkspace&) : buffers_(std::make_unique<Buffers>()) {}
+OdrWorkspace& OdrWorkspace::operator=(const OdrWorkspace&) { return *this; }
+OdrWorkspace::OdrWorkspace(OdrWorkspace&&) noexcept = default;
+OdrWorkspace& OdrWorkspace::operator=(OdrWorkspace&&) noexcept = default;
+
 OdrResult SolveOdr(const std::vector<OdrObservation>& observations, const Eigen::Vector3d& start,
-                   const OdrOptions& options) {
+                   const OdrOptions& options, OdrWorkspace* workspace) {
   OdrResult result;
   const size_t n = observations.size();
   if (n < 4) return result;
-  std::vector<Point> points(n);
+  OdrWorkspace local;
+  OdrWorkspace::Buffers& buffers = (workspace != nullptr ? *workspace : local).buffers();
+  std::vector<Point>& points = buffers.points;
+  points.resize(n);
   for (size_t i = 0; i < n; ++i) {
     const auto& o = observations[i];
     const double azimuth_rad = o.azimuth_rad;  // A local: the compiler fuses cos and sin.
@@ -276,7 +291,9 @@ OdrResult SolveOdr(const std::vector<OdrObservation>& observations, const Eigen:
   }
   Eigen::Vector3d x = start;
   if (options.fix_vy) x[2] = options.fixed_vy_mps;
-  std::vector<double> delta(n, 0.0), new_delta;
+  std::vector<double>& delta = buffers.delta;
+  std::vector<double>& new_delta = buffers.new_delta;
+  delta.assign(n, 0.0);
   bool converged = false;
   Linearization lin;
   const int passes = options.bias_compensation ? options.compensation_passes : 0;
@@ -287,7 +304,8 @@ OdrResult SolveOdr(const std::vector<OdrObservation>& observations, const Eigen:
   Fit(points, options, first_iterations, &x, &delta, &result.iterations, &converged, &lin,
       &new_delta);
 
-  std::vector<double> shift(n, 0.0);  // Azimuth shift of each observation so far.
+  std::vector<double>& shift = buffers.shift;  // Azimuth shift of each observation so far.
+  shift.assign(n, 0.0);
   for (int pass = 0; pass < passes; ++pass) {
     // Move each observation by kappa/2 along the normal of the fitted curve at its foot point
     // (coordinates normalised by the sigmas), undoing the expected scatter to the convex side.
@@ -355,7 +373,7 @@ OdrResult SolveOdr(const std::vector<OdrObservation>& observations, const Eigen:
     result.converged = false;
   }
   result.covariance = result.covariance_unscaled * result.residual_variance;
-  result.azimuth_corrections_rad = std::move(delta);
+  result.azimuth_corrections_rad = delta;
   return result;
 }
 

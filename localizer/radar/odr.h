@@ -24,6 +24,7 @@
 // along the normal at its foot point (in coordinates normalised by the sigmas) and the fit is
 // repeated; the correction is of order sigma_theta^2 and mostly matters for wide azimuth noise.
 
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -78,8 +79,26 @@ double DopplerModelAzimuthDerivative(const OdrObservation& o, double azimuth_rad
 bool SolveLeastSquares(const std::vector<OdrObservation>& observations, Eigen::Vector3d* motion,
                        Eigen::Matrix3d* covariance);
 
+// Reusable buffers of SolveOdr, so that a stream of fits does not allocate and free its
+// per-observation arrays every time (scratch only: a copy starts empty).
+class OdrWorkspace {
+ public:
+  OdrWorkspace();
+  ~OdrWorkspace();
+  OdrWorkspace(const OdrWorkspace&);
+  OdrWorkspace& operator=(const OdrWorkspace&);
+  OdrWorkspace(OdrWorkspace&&) noexcept;
+  OdrWorkspace& operator=(OdrWorkspace&&) noexcept;
+  struct Buffers;
+  Buffers& buffers() { return *buffers_; }
+
+ private:
+  std::unique_ptr<Buffers> buffers_;
+};
+
 // Solves the ODR (with compensation when enabled) from `start`. Needs at least 4 observations.
+// `workspace` (optional) lends the buffers.
 OdrResult SolveOdr(const std::vector<OdrObservation>& observations, const Eigen::Vector3d& start,
-                   const OdrOptions& options);
+                   const OdrOptions& options, OdrWorkspace* workspace = nullptr);
 
 }  // namespace rl::radar
