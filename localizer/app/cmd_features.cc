@@ -101,7 +101,7 @@ Status ApplyCalibration(const std::string& path, DriveInfo* info, radar::Aggrega
 }
 
 // Reads feature options from a JSON file: {"optics": {...}, "xi": {...}, "points": {...},
-// "lines": {...}, "line_inlier_k_sigma": ..., "min_line_threshold_m": ...}; the keys are the
+// "lines": {...}, "corners": {...}, "line_inlier_k_sigma": ..., "min_line_threshold_m": ...}; the keys are the
 // field names of the options structs (localizer/radar/features.h). Unknown keys are errors.
 Status ApplyFeatureConfig(const std::string& path, radar::FeatureOptions* o) {
   RL_ASSIGN_OR_RETURN(const std::string text, io::ReadTextFile(path));
@@ -152,6 +152,17 @@ Status ApplyFeatureConfig(const std::string& path, radar::FeatureOptions* o) {
       {"lines", "min_point_sigma_m", &l.min_point_sigma_m},
       {"lines", "merge_collinear", nullptr, nullptr, &l.merge_collinear},
       {"lines", "merge_angle_rad", &l.merge_angle_rad},
+      {"corners", "enabled", nullptr, nullptr, &o->corners.enabled},
+      {"corners", "min_angle_rad", &o->corners.min_angle_rad},
+      {"corners", "max_angle_rad", &o->corners.max_angle_rad},
+      {"corners", "max_end_gap_m", &o->corners.max_end_gap_m},
+      {"corners", "min_separation_m", &o->corners.min_separation_m},
+      {"corners", "points_radius_m", &o->corners.points_radius_m},
+      {"corners", "from_clusters", nullptr, nullptr, &o->corners.from_clusters},
+      {"corners", "max_line_offset_m", &o->corners.max_line_offset_m},
+      {"corners", "continuation_length_m", &o->corners.continuation_length_m},
+      {"corners", "max_continuation_share", &o->corners.max_continuation_share},
+      {"corners", "min_density_ratio", &o->corners.min_density_ratio},
       {"", "derive_line_threshold", nullptr, nullptr, &o->derive_line_threshold},
       {"", "line_inlier_k_sigma", &o->line_inlier_k_sigma},
       {"", "min_line_threshold_m", &o->min_line_threshold_m},
@@ -294,7 +305,7 @@ int RunFeaturesCommand(int argc, const char* const* argv) {
   eval::FeaturePlotData map_plot;
   eval::FeaturePlotData window_plot;
   int best_window_features = -1;
-  int total_points = 0, total_lines = 0, total_static = 0, total_moving = 0, windows_used = 0;
+  int total_points = 0, total_corners = 0, total_lines = 0, total_static = 0, total_moving = 0, windows_used = 0;
   double extract_ms_sum = 0.0, extract_ms_max = 0.0;
   size_t scan_begin = 0;
   for (size_t w = 0; w < ends.size(); ++w) {
@@ -332,6 +343,7 @@ int RunFeaturesCommand(int argc, const char* const* argv) {
     total_static += window.num_static;
     total_moving += window.num_moving;
     total_points += x.num_point_features;
+    total_corners += x.num_corner_features;
     total_lines += x.num_line_features;
 
     const SE2 T_map_vehicle = place(t_end);
@@ -440,7 +452,8 @@ int RunFeaturesCommand(int argc, const char* const* argv) {
     return fail(s);
   }
   std::cout << "features: " << windows_used << " windows, " << total_points << " point features ("
-            << Fmt("%.2f", windows_used ? double(total_points) / windows_used : 0.0) << "/window), "
+            << Fmt("%.2f", windows_used ? double(total_points) / windows_used : 0.0) << "/window; "
+            << total_corners << " of them corners at line ends), "
             << total_lines << " line features ("
             << Fmt("%.2f", windows_used ? double(total_lines) / windows_used : 0.0) << "/window); detections "
             << total_static << " static, " << total_moving << " moving; OPTICS+MSAC CPU mean "

@@ -12,6 +12,7 @@ add_library(rl_radar
   optics.cc
   line_msac.cc
   features.cc
+  features_corners.cc
 )
 target_include_directories(rl_radar PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rl_radar PUBLIC rl_common Eigen3::Eigen Ceres::ceres CGAL::CGAL)

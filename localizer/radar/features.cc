@@ -222,6 +222,7 @@ Status FeatureOptions::Validate() const {
   RL_RETURN_IF_ERROR(xi.Validate());
   RL_RETURN_IF_ERROR(points.Validate());
   RL_RETURN_IF_ERROR(lines.Validate());
+  RL_RETURN_IF_ERROR(corners.Validate());
   if (!(line_inlier_k_sigma > 0.0)) return InvalidArgumentError("line_inlier_k_sigma must be > 0");
   if (!(min_line_threshold_m > 0.0)) return InvalidArgumentError("min_line_threshold_m must be > 0");
   if (!(max_line_range_m > 0.0)) return InvalidArgumentError("max_line_range_m must be > 0");
@@ -263,6 +264,7 @@ FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
   const std::vector<double>* rcs = attr.rcs_dbsm.empty() ? nullptr : &attr.rcs_dbsm;
   const double rcs_median_dbsm = rcs != nullptr ? MedianRcs(*rcs) : std::numeric_limits<double>::quiet_NaN();
   using Outcome = ClusterCandidate::Outcome;
+  std::vector<RadarFeature> not_isolated;  // Pole-like but not isolated: corner candidates.
   for (const XiCluster& c : by_size) {
     bool free = true;
     for (int k = c.start; k <= c.end && free; ++k) free = !used[optics.ordering[k]];
@@ -301,6 +303,9 @@ FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
       }
     }
     if (options.keep_candidates && !members.empty()) out.candidates.push_back({outcome, members});
+    if (outcome == Outcome::kNotIsolated && options.corners.enabled && options.corners.from_clusters) {
+      not_isolated.push_back(MakePointFeature(stats, members, options.points));
+    }
     if (outcome != Outcome::kAccepted) continue;
     // The whole cluster interval is claimed (its nested children are the same object); only the
     // trimmed members make the feature and leave the point set.
@@ -338,6 +343,15 @@ FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
       ++out.num_line_features;
     }
   }
+
+  // Corners where two line features meet (an addition to the paper's steps, features_corners.h).
+  // The most compact of overlapping candidates first (the xi hierarchy nests them).
+  std::stable_sort(not_isolated.begin(), not_isolated.end(),
+                   [](const RadarFeature& a, const RadarFeature& b) { return a.sigma_m < b.sigma_m; });
+  out.num_corner_features = AppendCornerFeatures(positions, not_isolated, options.corners,
+                                                 options.points.max_range_m, options.points.min_sigma_m,
+                                                 &out.features);
+  out.num_point_features += out.num_corner_features;
   return out;
 }
 

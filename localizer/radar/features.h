@@ -18,6 +18,7 @@
 #include "common/segment.h"
 #include "common/status.h"
 #include "localizer/radar/aggregation.h"
+#include "localizer/radar/features_corners.h"
 #include "localizer/radar/line_msac.h"
 #include "localizer/radar/optics.h"
 
@@ -86,6 +87,8 @@ struct FeatureOptions {
   XiOptions xi;
   PointFeatureOptions points;
   LineMsacOptions lines;
+  // Corner point features where two line features meet (features_corners.h).
+  CornerFeatureOptions corners;
   // When true, the line inlier threshold is line_inlier_k_sigma times the median expected
   // position sigma of the window's points (derived from the sensors); else lines.inlier_threshold_m.
   bool derive_line_threshold = true;
@@ -154,7 +157,8 @@ struct FeatureExtraction {
   std::vector<RadarFeature> features;
   int num_input_points = 0;
   int num_xi_clusters = 0;       // Clusters of the xi hierarchy.
-  int num_point_features = 0;
+  int num_point_features = 0;   // Clusters and corners.
+  int num_corner_features = 0;  // Of which corners of two line features.
   int num_line_features = 0;
   int num_points_in_point_features = 0;
   int num_points_in_line_features = 0;
@@ -162,7 +166,7 @@ struct FeatureExtraction {
   std::vector<ClusterCandidate> candidates;  // Only with FeatureOptions::keep_candidates.
 };
 
-// Steps 2 and 3 on positions with their expected 1-sigma scatter (same size) and, optionally,
+// Steps 2 and 3, then the corners of the line features, on positions with their expected 1-sigma scatter (same size) and, optionally,
 // their RCS, scan and sensor (nullptr: none known).
 FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
                                   const std::vector<double>& position_sigma_m,

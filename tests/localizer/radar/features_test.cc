@@ -65,6 +65,92 @@ TEST(Features, FindsPolesAndWallsInASyntheticWindow) {
   }
 }
 
+// The corner point feature (or with corners_only false, any point feature) nearest to `where`;
+// nullptr when none within radius_m.
+const RadarFeature* CornerNear(const FeatureExtraction& x, const Eigen::Vector2d& where, double radius_m,
+                               bool corners_only = true) {
+  const RadarFeature* best = nullptr;
+  for (const RadarFeature& f : x.features) {
+    if (f.kind != ObservationKind::kPoint) continue;
+    if (corners_only && f.compatible_classes != std::vector<LandmarkClass>{LandmarkClass::kCorner}) continue;
+    const double d = (f.position_in_vehicle - where).norm();
+    if (d < radius_m && (best == nullptr || d < (best->position_in_vehicle - where).norm())) best = &f;
+  }
+  return best;
+}
+
+// An L-shaped building (two walls meeting at (10, 5)) gives a corner at the intersection of its
+// two line features; two walls crossing in a T or running parallel give none.
+TEST(Features, CornerWhereTwoWallsMeet) {
+  for (uint32_t seed : {1u, 2u, 3u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937 rng(seed);
+    std::vector<Eigen::Vector2d> l_shape;
+    Append(NoisySegment({10.0, 5.0}, {30.0, 5.0}, 0.08, 200, &rng), &l_shape);
+    Append(NoisySegment({10.0, 5.0}, {10.0, 25.0}, 0.08, 200, &rng), &l_shape);
+    Append(UniformClutter({-10.0, -10.0}, {35.0, 30.0}, 80, &rng), &l_shape);
+    const FeatureExtraction x = ExtractFeatures(l_shape, std::vector<double>(l_shape.size(), 0.1), FeatureOptions{});
+    const RadarFeature* corner = CornerNear(x, {10.0, 5.0}, 0.3);
+    ASSERT_NE(corner, nullptr);
+    EXPECT_LT((corner->position_in_vehicle - Eigen::Vector2d(10.0, 5.0)).norm(), 0.15);
+    EXPECT_EQ(corner->compatible_classes.front(), LandmarkClass::kCorner);
+    EXPECT_GT(corner->position_covariance.determinant(), 0.0);
+    EXPECT_LT(corner->sigma_m, 0.1);
+    EXPECT_GE(x.num_corner_features, 1);
+
+    FeatureOptions no_corners;
+    no_corners.corners.enabled = false;
+    EXPECT_EQ(CornerNear(ExtractFeatures(l_shape, std::vector<double>(l_shape.size(), 0.1), no_corners),
+                         {10.0, 5.0}, 0.5),
+              nullptr);
+
+    std::vector<Eigen::Vector2d> t_shape;
+    Append(NoisySegment({0.0, 5.0}, {30.0, 5.0}, 0.08, 300, &rng), &t_shape);
+    Append(NoisySegment({15.0, 6.5}, {15.0, 25.0}, 0.08, 180, &rng), &t_shape);
+    const FeatureExtraction t = ExtractFeatures(t_shape, std::vector<double>(t_shape.size(), 0.1), FeatureOptions{});
+    EXPECT_EQ(t.num_corner_features, 0);
+  }
+}
+
+// A compact cluster at the end of a wall (the corner reflection, the other face not a line) is a
+// corner; the same cluster where the line goes on after a short gap (a row of objects) is not.
+TEST(Features, CornerClusterAtTheEndOfAWall) {
+  for (uint32_t seed : {1u, 2u, 3u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937 rng(seed);
+    std::vector<Eigen::Vector2d> wall_end;
+    Append(NoisySegment({10.0, 5.0}, {30.0, 5.0}, 0.08, 200, &rng), &wall_end);
+    Append(GaussianBlob({10.0, 5.0}, 0.06, 25, &rng), &wall_end);
+    const FeatureExtraction x =
+        ExtractFeatures(wall_end, std::vector<double>(wall_end.size(), 0.1), FeatureOptions{});
+    // A corner feature, or (where the wall's first points leave the cluster isolated) an
+    // ordinary point feature.
+    const RadarFeature* point = CornerNear(x, {10.0, 5.0}, 0.5, /*corners_only=*/false);
+    ASSERT_NE(point, nullptr);
+    EXPECT_GE(point->num_points(), 10);
+    EXPECT_LT((point->position_in_vehicle - Eigen::Vector2d(10.0, 5.0)).norm(), 0.2);
+
+    std::vector<Eigen::Vector2d> row = wall_end;
+    Append(NoisySegment({2.0, 5.0}, {7.5, 5.0}, 0.08, 60, &rng), &row);  // Goes on after 2.5 m.
+    const FeatureExtraction r = ExtractFeatures(row, std::vector<double>(row.size(), 0.1), FeatureOptions{});
+    EXPECT_EQ(CornerNear(r, {10.0, 5.0}, 0.5), nullptr);
+  }
+}
+
+TEST(Features, CornerOptionsRejectBadValues) {
+  FeatureOptions o;
+  o.corners.min_angle_rad = 2.0;
+  o.corners.max_angle_rad = 1.0;
+  EXPECT_FALSE(o.Validate().ok());
+  o = FeatureOptions{};
+  o.corners.max_end_gap_m = -1.0;
+  EXPECT_FALSE(o.Validate().ok());
+  o = FeatureOptions{};
+  o.corners.max_continuation_share = std::nan("");
+  EXPECT_FALSE(o.Validate().ok());
+  EXPECT_TRUE(FeatureOptions{}.Validate().ok());
+}
+
 // A window with RCS and scans: a wall (+5 dBsm, most of the points, so the window median),
 // a pole (0 dBsm), a weak scatterer cluster (-20 dBsm), a strong cluster (+16 dBsm: 11 dB above
 // the median, beyond the default +10 dB margin), a
