@@ -158,6 +158,10 @@ EditBatch BulkBatch(size_t n) {
     } else {
       batch.upserts.push_back(MakePoint(id, LandmarkClass::kPole, lat, lon));
     }
+    Landmark& l = batch.upserts.back();  // Content that differs from row to row.
+    l.covariance_en_m2 = IsotropicCovariance(0.2 + 0.001 * static_cast<double>(i % 100));
+    l.evidence.observation_count = static_cast<int64_t>(i % 5);
+    l.properties_json = R"({"n":")" + std::to_string(i) + R"("})";
   }
   return batch;
 }
@@ -197,6 +201,14 @@ TEST(SqliteMapStore, BulkLoadIntoAnEmptyStoreMatchesTheOrdinaryWritePath) {
   EXPECT_EQ(indexes(small_path), fresh_indexes);
   EXPECT_EQ(RunCommand("sqlite3 " + bulk_path + " 'PRAGMA integrity_check'"), "ok\n");
 
+  // Every landmark reads back as written (its content hash covers class, geometry, covariance,
+  // provenance, evidence, state and properties), like the ordinary path's.
+  for (size_t i = 0; i < n; ++i) {
+    const Landmark got = bulk->GetLandmark(r.upsert_ids[i]).value();
+    ASSERT_EQ(ContentHash(got), ContentHash(batch.upserts[i])) << "upsert " << i;
+    ASSERT_EQ(ContentHash(got),
+              ContentHash(small->GetLandmarkBySourceId(got.provenance.source_id).value()));
+  }
   // Ids and source ids found through the rebuilt indexes; every tile's changes since revision 0
   // are its content, and its source ids are those of the other store's tile.
   for (size_t i = 0; i < n; i += 97) {
