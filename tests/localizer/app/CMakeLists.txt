@@ -24,3 +24,10 @@ if(TARGET rl_client AND TARGET rl_mapdb)
     LIBS rl_test_helpers rl_common)
   add_dependencies(app_mrclam_merge_test localizer mapserver mapctl)
 endif()
+if(TARGET rl_test_helpers)
+  # The fleet experiment on simulated drives (deploy/experiments/fleet.sh), short version.
+  rl_add_test(app_fleet_experiment_test
+    SOURCES fleet_experiment_test.cc
+    LIBS rl_test_helpers rl_common)
+  add_dependencies(app_fleet_experiment_test localizer mapserver mapctl drivesim)
+endif()
