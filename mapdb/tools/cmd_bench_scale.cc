@@ -104,7 +104,8 @@ struct Row {
 };
 
 StatusOr<Row> RunOne(int64_t n, const std::string& dir, int64_t queries, double density,
-                     int64_t batch_size, bool tile_order, int64_t page_size, bool keep) {
+                     int64_t batch_size, bool tile_order, int64_t page_size, int64_t cache_mib,
+                     bool keep) {
   const std::string path = dir + "/bench_" + std::to_string(n) + ".sqlite";
   for (const char* suffix : {"", "-wal", "-shm"}) ::unlink((path + suffix).c_str());
   Row row;
@@ -112,7 +113,7 @@ StatusOr<Row> RunOne(int64_t n, const std::string& dir, int64_t queries, double 
   const Area area = AreaFor(n, density);
   {
     MapStoreOptions options;
-    options.cache_size_mib = 256;
+    options.cache_size_mib = static_cast<int>(cache_mib);
     options.page_size_bytes = static_cast<int>(page_size);
     RL_ASSIGN_OR_RETURN(std::unique_ptr<MapStore> store, OpenMapStore(path, options));
     // Write order: by tile (as `mapctl import` writes a file: WriteParsedMap sorts it), or by
@@ -220,6 +221,7 @@ int RunBenchScaleCommand(int argc, const char* const* argv) {
   bool keep = false;
   std::string order = "tile";
   int64_t page_size = MapStoreOptions{}.page_size_bytes;
+  int64_t cache_mib = 256;
   FlagParser flags("mapctl bench-scale",
                    "Builds synthetic maps (40% poles, 30% trees, 15% corners, 15% walls, uniform "
                    "at a city density over a square in central Germany) of each size, then "
@@ -235,6 +237,7 @@ int RunBenchScaleCommand(int argc, const char* const* argv) {
   flags.AddDouble("density-per-km2", &density, "landmarks per square kilometre");
   flags.AddBool("keep", &keep, "keep the databases");
   flags.AddInt("page-size", &page_size, "page size of the new map files, bytes");
+  flags.AddInt("cache-mib", &cache_mib, "page cache of the writing connection, MiB");
   flags.AddString("order", &order,
                   "write order: tile (sorted by tile, as mapctl import writes) or random");
   int code = 0;
@@ -244,10 +247,11 @@ int RunBenchScaleCommand(int argc, const char* const* argv) {
     std::fprintf(stderr, "error: --order must be tile or random, not '%s'\n", order.c_str());
     return 2;
   }
-  if (!sizes.ok() || queries < 1 || batch_size < 0 || density <= 0) {
+  if (!sizes.ok() || queries < 1 || batch_size < 0 || density <= 0 || cache_mib < 1) {
     std::fprintf(stderr, "error: %s\n",
                  !sizes.ok() ? sizes.status().message().c_str()
-                             : "--queries and --density-per-km2 must be > 0, --batch-size >= 0");
+                             : "--queries, --density-per-km2 and --cache-mib must be > 0,"
+                               " --batch-size >= 0");
     return 2;
   }
   std::printf("| landmarks | import s | landmarks/s | landmarks/CPU-s | bytes/landmark | tiles | landmarks/tile | "
@@ -261,7 +265,8 @@ int RunBenchScaleCommand(int argc, const char* const* argv) {
       std::fprintf(stderr, "error: --sizes: %g is not a positive size\n", s);
       return 2;
     }
-    StatusOr<Row> r = RunOne(n, dir, queries, density, batch_size, order == "tile", page_size, keep);
+    StatusOr<Row> r = RunOne(n, dir, queries, density, batch_size, order == "tile", page_size,
+                                cache_mib, keep);
     if (!r.ok()) {
       std::fprintf(stderr, "error: size %lld: %s\n", static_cast<long long>(n), r.status().ToString().c_str());
       return 1;
