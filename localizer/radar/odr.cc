@@ -150,8 +150,16 @@ inline PointTerms TermsAt(const Point& p, const Eigen::Vector3d& x, double delta
   return TermsAt(p, x, delta, c, s);
 }
 
-// Adds a point's terms to `lin`.
-inline void Accumulate(const PointTerms& t, double delta, double inv_st, Linearization* lin) {
+// What the next LM step of delta needs from its point (kept between the sweeps: recomputing
+// it costs a sin/cos rotation and the model per point): delta's step is
+//   -damp (b / d + (h / d) g . dx).
+struct StepTerms {
+  double b_over_d, h_over_d_g0, h_over_d_g1, h_over_d_g2;
+};
+
+// Adds a point's terms to `lin` and returns its StepTerms.
+inline StepTerms Accumulate(const PointTerms& t, double delta, double inv_st,
+                            Linearization* lin) {
   const double hi_over_d = t.hi / t.d;
   lin->a.Add(1.0, t.g0, t.g1, t.g2);
   lin->schur_sum.Add(t.hi * hi_over_d, t.g0, t.g1, t.g2);
@@ -160,6 +168,7 @@ inline void Accumulate(const PointTerms& t, double delta, double inv_st, Lineari
   lin->grad_x -= Eigen::Vector3d(t.e * t.g0, t.e * t.g1, t.e * t.g2);  // J_x^T r
   const double dn = delta * inv_st;
   lin->cost += t.e * t.e + dn * dn;
+  return {t.b / t.d, hi_over_d * t.g0, hi_over_d * t.g1, hi_over_d * t.g2};
 }
 
 // For fixed x, delta minimises the point's own 1D cost: safeguarded Newton steps (exact second
@@ -168,7 +177,7 @@ inline void Accumulate(const PointTerms& t, double delta, double inv_st, Lineari
 // Stops at the first Newton step below 1e-7 rad without taking it (the remaining error is that
 // small) and adds the point at the returned delta to `lin` from the same evaluation.
 double RefineDeltaAndAccumulate(const Point& p, const Eigen::Vector3d& x, double d,
-                                Linearization* lin) {
+                                Linearization* lin, StepTerms* step_terms) {
   const double inv_sy2 = p.inv_sy * p.inv_sy;
   const double inv_st2 = p.inv_st * p.inv_st;
   for (int k = 0; k < 3; ++k) {
@@ -178,12 +187,12 @@ double RefineDeltaAndAccumulate(const Point& p, const Eigen::Vector3d& x, double
     const double hess = std::max(t.h * t.h * inv_sy2 + e * t.f * inv_sy2 + inv_st2, 0.1 * inv_st2);
     const double step = grad / hess;
     if (std::abs(step) < 1e-7) {
-      Accumulate(t, d, p.inv_st, lin);
+      *step_terms = Accumulate(t, d, p.inv_st, lin);
       return d;
     }
     d -= step;
   }
-  Accumulate(TermsAt(p, x, d), d, p.inv_st, lin);
+  *step_terms = Accumulate(TermsAt(p, x, d), d, p.inv_st, lin);
   return d;
 }
 
@@ -194,12 +203,16 @@ double RefineDeltaAndAccumulate(const Point& p, const Eigen::Vector3d& x, double
 // complement is the information of x.
 void Fit(const std::vector<Point>& points, const OdrOptions& options, int max_iterations,
          Eigen::Vector3d* x, std::vector<double>* delta, int* iterations, bool* converged,
-         Linearization* lin, std::vector<double>* new_delta) {
+         Linearization* lin, std::vector<double>* new_delta, std::vector<StepTerms>* terms,
+         std::vector<StepTerms>* trial_terms) {
   const size_t n = points.size();
   new_delta->resize(n);
+  terms->resize(n);
+  trial_terms->resize(n);
   *lin = Linearization();
   for (size_t i = 0; i < n; ++i) {
-    Accumulate(TermsAt(points[i], *x, (*delta)[i]), (*delta)[i], points[i].inv_st, lin);
+    (*terms)[i] =
+        Accumulate(TermsAt(points[i], *x, (*delta)[i]), (*delta)[i], points[i].inv_st, lin);
   }
   double lambda = 1e-6;
   *converged = false;
@@ -224,12 +237,12 @@ void Fit(const std::vector<Point>& points, const OdrOptions& options, int max_it
       const Eigen::Vector3d new_x = *x + dx;
       Linearization trial;
       for (size_t i = 0; i < n; ++i) {
-        const Point& p = points[i];
-        const double d_i = (*delta)[i];
-        const PointTerms t = TermsAt(p, *x, d_i);
-        const double cross_dx = t.hi * (t.g0 * dx[0] + t.g1 * dx[1] + t.g2 * dx[2]);
-        const double step = (-t.b - cross_dx) * damp / t.d;
-        (*new_delta)[i] = RefineDeltaAndAccumulate(p, new_x, d_i + step, &trial);
+        const StepTerms& u = (*terms)[i];
+        const double step = -damp * (u.b_over_d + u.h_over_d_g0 * dx[0] +
+                                     u.h_over_d_g1 * dx[1] + u.h_over_d_g2 * dx[2]);
+        (*new_delta)[i] =
+            RefineDeltaAndAccumulate(points[i], new_x, (*delta)[i] + step, &trial,
+                                     &(*trial_terms)[i]);
       }
       const double new_cost = trial.cost;
       if (std::isfinite(new_cost) && new_cost <= lin->cost) {
@@ -237,6 +250,7 @@ void Fit(const std::vector<Point>& points, const OdrOptions& options, int max_it
         const double drop = (lin->cost - new_cost) / std::max(1e-300, lin->cost);
         *x = new_x;
         delta->swap(*new_delta);
+        terms->swap(*trial_terms);
         *lin = trial;
         lambda = std::max(1e-12, lambda * 0.1);
         improved = true;
@@ -260,6 +274,7 @@ void Fit(const std::vector<Point>& points, const OdrOptions& options, int max_it
 struct OdrWorkspace::Buffers {
   std::vector<Point> points;
   std::vector<double> delta, new_delta, shift;
+  std::vector<StepTerms> terms, trial_terms;
 };
 OdrWorkspace::OdrWorkspace() : buffers_(std::make_unique<Buffers>()) {}
 OdrWorkspace::~OdrWorkspace() = default;
@@ -302,7 +317,7 @@ OdrResult SolveOdr(const std::vector<OdrObservation>& observations, const Eigen:
   // 1e-4 of the ODR), since the compensated fit converges from there. Without, it is the fit.
   const int first_iterations = passes > 0 ? 1 : options.max_iterations;
   Fit(points, options, first_iterations, &x, &delta, &result.iterations, &converged, &lin,
-      &new_delta);
+      &new_delta, &buffers.terms, &buffers.trial_terms);
 
   std::vector<double>& shift = buffers.shift;  // Azimuth shift of each observation so far.
   shift.assign(n, 0.0);
@@ -341,12 +356,12 @@ OdrResult SolveOdr(const std::vector<OdrObservation>& observations, const Eigen:
           delta[i] += shift[i];
         }
         Fit(points, options, options.max_iterations, &x, &delta, &result.iterations, &converged,
-            &lin, &new_delta);
+            &lin, &new_delta, &buffers.terms, &buffers.trial_terms);
       }
       break;
     }
     Fit(points, options, options.max_iterations, &x, &delta, &result.iterations, &converged,
-        &lin, &new_delta);
+        &lin, &new_delta, &buffers.terms, &buffers.trial_terms);
   }
 
   // Schur complement of the undamped normal matrix at the solution.
