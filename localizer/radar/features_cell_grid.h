@@ -30,7 +30,7 @@ class FeatureCellGrid {
     int64_t y = 0;
   };
 
-  // The points points[indices[k]] (all points when `indices` is null). Coordinates must be finite.
+  // The points points[indices[k]] (all points when `indices` is null).
   FeatureCellGrid(const std::vector<Eigen::Vector2d>& points, const std::vector<int>* indices, double cell_m)
       : cell_m_(cell_m) {
     const size_t n = indices != nullptr ? indices->size() : points.size();
@@ -45,6 +45,9 @@ class FeatureCellGrid {
     int64_t max_x = 0, max_y = 0;
     for (size_t k = 0; k < n; ++k) {
       cells[k] = CellOf(points[index_at(k)]);
+      // Finite points lie at or above the minimum; a NaN one joins cell (0, 0).
+      cells[k].x = std::max<int64_t>(cells[k].x, 0);
+      cells[k].y = std::max<int64_t>(cells[k].y, 0);
       max_x = std::max(max_x, cells[k].x);
       max_y = std::max(max_y, cells[k].y);
     }
@@ -104,9 +107,12 @@ class FeatureCellGrid {
 
  private:
   static constexpr int64_t kMaxCell = (int64_t{1} << 31) - 1;
-  // Relative cells below 0 (query positions beside the grid) stay negative, to at most -2^40.
+  // Relative cells below 0 (query positions beside the grid) stay negative, to at most -2^40; a
+  // NaN coordinate goes to that lowest cell (and is nobody's neighbour: its distances are NaN).
   static int64_t Clamp(double relative_cell) {
-    return static_cast<int64_t>(std::clamp(relative_cell, -1099511627776.0, static_cast<double>(kMaxCell)));
+    constexpr double kLowest = -1099511627776.0;
+    if (!(relative_cell >= kLowest)) return static_cast<int64_t>(kLowest);
+    return static_cast<int64_t>(std::min(relative_cell, static_cast<double>(kMaxCell)));
   }
   // Stable counting sort of the positions `in` (0 .. n-1 when null) by bin(position) in
   // [0, max_bin].

@@ -113,6 +113,13 @@ TEST(Optics, GridNeighbourhoodsEqualBruteForce) {
     }
   }
   EXPECT_EQ(optics.num_neighbour_pairs, pairs);
+
+  // A NaN point is nobody's neighbour and does not disturb the others.
+  std::vector<Eigen::Vector2d> with_nan = points;
+  with_nan.emplace_back(std::nan(""), 0.0);
+  const OpticsResult nan_optics = ComputeOptics(with_nan, options);
+  EXPECT_EQ(nan_optics.num_neighbour_pairs, pairs);
+  EXPECT_EQ(nan_optics.ordering.size(), with_nan.size());
 }
 
 TEST(Optics, IsolatedPointsAreUnreachableAndNotCore) {
