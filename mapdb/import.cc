@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <sstream>
 #include <unordered_map>
+#include <utility>
 
 #include "common/json.h"
 #include "common/landmark_map.h"
@@ -127,20 +127,20 @@ StatusOr<ParsedMap> ParseMapDocument(std::string_view text, const std::string& d
   return InternalError("no parser for format " + std::string(ImportFormatName(format)));
 }
 
-StatusOr<ImportReport> WriteParsedMap(const ParsedMap& parsed, MapStore* store,
+StatusOr<ImportReport> WriteParsedMap(ParsedMap parsed, MapStore* store,
                                       const ImportOptions& options, const std::string& author) {
   if (options.batch_size == 0) return InvalidArgumentError("batch_size must be > 0");
   ImportReport report;
   report.format = parsed.format;
-  report.rule_counts = parsed.rule_counts;
-  report.skipped = parsed.skipped;
+  report.rule_counts = std::move(parsed.rule_counts);
+  report.skipped = std::move(parsed.skipped);
   // One upsert per source id (the last one wins), so a re-import is a no-op.
   std::unordered_map<std::string, size_t> last;
   for (size_t i = 0; i < parsed.landmarks.size(); ++i) last[parsed.landmarks[i].provenance.source_id] = i;
-  std::vector<const Landmark*> unique;
+  std::vector<Landmark*> unique;  // Into parsed.landmarks; each moves into its batch.
   unique.reserve(last.size());
   for (size_t i = 0; i < parsed.landmarks.size(); ++i) {
-    const Landmark& l = parsed.landmarks[i];
+    Landmark& l = parsed.landmarks[i];
     if (last[l.provenance.source_id] != i) {
       report.skipped.push_back({l.provenance.source_id, "duplicate source id (a later feature wins)"});
       continue;
@@ -152,9 +152,9 @@ StatusOr<ImportReport> WriteParsedMap(const ParsedMap& parsed, MapStore* store,
   // store clusters rows by tile, so each batch then extends a few key ranges instead of
   // touching every tile of a region-wide file.
   {
-    std::vector<std::pair<uint64_t, const Landmark*>> keyed;
+    std::vector<std::pair<uint64_t, Landmark*>> keyed;
     keyed.reserve(unique.size());
-    for (const Landmark* l : unique) {
+    for (Landmark* l : unique) {
       uint64_t key = 0;  // A landmark without a tile fails in Apply with its reason.
       if (!l->geometry_wgs84.empty()) {
         const StatusOr<TileId> t = store->tiling().TileFor(Tiling::Anchor(l->geometry_wgs84));
@@ -173,13 +173,23 @@ StatusOr<ImportReport> WriteParsedMap(const ParsedMap& parsed, MapStore* store,
   }
   ImportProgress progress;
   progress.landmarks_total = static_cast<int64_t>(unique.size());
+  const std::string comment =
+      "import of " + (unique.empty() ? std::string() : unique[0]->provenance.dataset);
   for (size_t start = 0; start < unique.size(); start += batch_size) {
     const size_t end = std::min(unique.size(), start + batch_size);
     EditBatch batch;
     batch.author = author;
-    batch.comment = "import of " + (unique.empty() ? std::string() : unique[0]->provenance.dataset);
+    batch.comment = comment;
     batch.upserts.reserve(end - start);
-    for (size_t i = start; i < end; ++i) batch.upserts.push_back(*unique[i]);
+    for (size_t i = start; i < end; ++i) batch.upserts.push_back(std::move(*unique[i]));
+    if (options.progress) {
+      batch.progress_every_upserts = std::max<int64_t>(1, options.progress_every_landmarks);
+      batch.progress = [&options, &progress, start](int64_t upserts_written) {
+        progress.landmarks_written = static_cast<int64_t>(start) + upserts_written;
+        progress.committed = false;
+        options.progress(progress);
+      };
+    }
     StatusOr<EditResult> r = store->Apply(batch);
     if (!r.ok()) return r.status().WithContext("import batch at landmark " + std::to_string(start));
     report.added += r->added;
@@ -190,6 +200,7 @@ StatusOr<ImportReport> WriteParsedMap(const ParsedMap& parsed, MapStore* store,
       report.last_revision = r->revision;
     }
     progress.landmarks_written = static_cast<int64_t>(end);
+    progress.committed = true;
     if (options.progress) options.progress(progress);
   }
   return report;
@@ -197,15 +208,21 @@ StatusOr<ImportReport> WriteParsedMap(const ParsedMap& parsed, MapStore* store,
 
 StatusOr<ImportReport> ImportMapFile(const std::string& path, MapStore* store,
                                      const ImportOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return NotFoundError("cannot open '" + path + "'");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) return DataLossError("cannot read '" + path + "'");
-  const std::string text = ss.str();
-  RL_ASSIGN_OR_RETURN(ParsedMap parsed, ParseMapDocument(text, path, options));
+  ParsedMap parsed;
+  {
+    // The file text lives only while it is parsed (one copy: read straight into the string).
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
+    if (!in) return NotFoundError("cannot open '" + path + "'");
+    const std::streamoff size = in.tellg();
+    if (size < 0) return DataLossError("cannot read '" + path + "'");
+    std::string text(static_cast<size_t>(size), '\0');
+    in.seekg(0);
+    in.read(text.data(), size);
+    if (in.gcount() != size) return DataLossError("cannot read '" + path + "'");
+    RL_ASSIGN_OR_RETURN(parsed, ParseMapDocument(text, path, options));
+  }
   for (Landmark& l : parsed.landmarks) l.provenance.dataset = Basename(path);
-  return WriteParsedMap(parsed, store, options, "mapctl import");
+  return WriteParsedMap(std::move(parsed), store, options, "mapctl import");
 }
 
 }  // namespace rl::mapdb

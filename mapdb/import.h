@@ -26,8 +26,11 @@ const char* ImportFormatName(ImportFormat f);
 StatusOr<ImportFormat> ParseImportFormat(std::string_view name);  // "auto", "osm", ...
 
 struct ImportProgress {
-  int64_t landmarks_written = 0;
-  int64_t landmarks_total = 0;
+  int64_t landmarks_written = 0;  // Increases from call to call; the last call has the total.
+  int64_t landmarks_total = 0;    // Unique source ids to write.
+  // False while landmarks_written are in a batch's open transaction (a bulk import into an
+  // empty store is one batch: its rows, then the index rebuild and the commit).
+  bool committed = false;
 };
 
 struct ImportOptions {
@@ -49,8 +52,10 @@ struct ImportOptions {
   double osm_sigma_m = 1.0;
   double lanelet2_sigma_m = 0.2;
   double landmark_map_default_sigma_m = 0.5;  // When a feature has no properties.sigma.
-  // Called after each committed batch (for progress output on long imports).
+  // Progress output on long imports: called after each committed batch and, within a batch,
+  // after every `progress_every_landmarks` landmarks written into its open transaction.
   std::function<void(const ImportProgress&)> progress;
+  int64_t progress_every_landmarks = 100000;
 };
 
 struct SkippedFeature {
@@ -96,8 +101,9 @@ StatusOr<ParsedMap> ParseLandmarkMap(std::string_view text, const std::string& d
 StatusOr<ParsedMap> ParseMapDocument(std::string_view text, const std::string& dataset,
                                      const ImportOptions& options);
 
-// Writes parsed landmarks in batches.
-StatusOr<ImportReport> WriteParsedMap(const ParsedMap& parsed, MapStore* store,
+// Writes parsed landmarks in batches. Takes `parsed` by value: pass it with std::move and the
+// landmarks move into the batches instead of being copied (a 1e7 import would hold two copies).
+StatusOr<ImportReport> WriteParsedMap(ParsedMap parsed, MapStore* store,
                                       const ImportOptions& options, const std::string& author);
 
 // Reads, parses and writes a file; errors name the file.

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -116,6 +117,11 @@ struct EditBatch {
   std::vector<LandmarkId> retirements;  // Sets the state to kRetired.
   std::string author;                   // "mapctl import", an operator name.
   std::string comment;
+  // Progress of a long batch (a bulk import): called with the number of upserts written into
+  // the open transaction, after every `progress_every_upserts` of them and never for the last
+  // one (the batch is not committed yet; Apply returning is the end). Null: no calls.
+  std::function<void(int64_t upserts_written)> progress;
+  int64_t progress_every_upserts = 100000;
 };
 
 struct EditResult {

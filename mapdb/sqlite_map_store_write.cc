@@ -1,5 +1,6 @@
 // The write path of SqliteMapStore: one EditBatch = one transaction = one revision.
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -291,9 +292,16 @@ StatusOr<EditResult> SqliteMapStore::Apply(const EditBatch& batch) {
                                                 " first_id, last_id) VALUES (?1, ?2, ?3, ?4)"));
   }
   result.upsert_ids.assign(batch.upserts.size(), LandmarkId(0));
+  const int64_t progress_every = std::max<int64_t>(1, batch.progress_every_upserts);
+  int64_t written = 0;
   for (size_t i : order) {
     Status s = ApplyUpsert(batch.upserts[i], &st, &result.upsert_ids[i], &result);
     if (!s.ok()) return s.WithContext("upsert " + std::to_string(i));
+    ++written;
+    if (batch.progress && written % progress_every == 0 &&
+        written < static_cast<int64_t>(order.size())) {
+      batch.progress(written);
+    }
   }
   RL_RETURN_IF_ERROR(FlushPendingRows(&st).WithContext("bulk load"));
   RL_RETURN_IF_ERROR(WriteBulkRange(st.bulk_add, st.range_tile, st.revision, st.range_first_id,

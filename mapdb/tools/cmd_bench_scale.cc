@@ -141,6 +141,15 @@ StatusOr<Row> RunOne(int64_t n, const std::string& dir, int64_t queries, double 
       }
       const auto t0 = Clock::now();
       const double c0 = ThreadCpuSeconds();
+      if (n >= 1000000) {  // Progress inside a batch (the one-batch import is one Apply).
+        batch.progress_every_upserts = 1000000;
+        batch.progress = [&, start](int64_t upserts_written) {
+          const int64_t done = start + upserts_written;
+          std::fprintf(stderr, "  %lld/%lld written, not committed (%.0f landmarks/s)\n",
+                       static_cast<long long>(done), static_cast<long long>(n),
+                       done / (write_s + Seconds(t0, Clock::now())));
+        };
+      }
       RL_RETURN_IF_ERROR(store->Apply(batch).status());
       write_cpu_s += ThreadCpuSeconds() - c0;
       write_s += Seconds(t0, Clock::now());

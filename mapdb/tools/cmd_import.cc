@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <memory>
 
 #include "mapdb/import.h"
 #include "mapdb/map_store.h"
@@ -74,10 +75,15 @@ int RunImportCommand(int argc, const char* const* argv) {
   }
   const auto start = std::chrono::steady_clock::now();
   if (!quiet) {
-    options.progress = [start](const ImportProgress& p) {
+    // At most one line a second while a batch is open; every commit gets its line.
+    auto last_line_s = std::make_shared<double>(-1.0);
+    options.progress = [start, last_line_s](const ImportProgress& p) {
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      std::fprintf(stderr, "  %lld/%lld landmarks written (%.0f%%, %.1f s)\n",
+      if (!p.committed && *last_line_s >= 0.0 && s - *last_line_s < 1.0) return;
+      *last_line_s = s;
+      std::fprintf(stderr, "  %lld/%lld landmarks written%s (%.0f%%, %.1f s)\n",
                    static_cast<long long>(p.landmarks_written), static_cast<long long>(p.landmarks_total),
+                   p.committed ? ", committed" : "",
                    p.landmarks_total > 0 ? 100.0 * p.landmarks_written / p.landmarks_total : 100.0, s);
     };
   }

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -108,6 +110,96 @@ TEST(Import, ReimportingTheSameFileChangesNothing) {
   const ImportReport third = WriteParsedMap(again, store.get(), options, "test").value();
   EXPECT_EQ(third.unchanged, first.added);
   EXPECT_EQ(third.added + third.modified, 0);
+}
+
+// A drive-log-like map of n trees and walls over a few km around Hamburg (enough rows for the
+// bulk load into an empty store).
+ParsedMap SyntheticMap(int n) {
+  ParsedMap m;
+  m.format = ImportFormat::kLandmarkMapGeoJson;
+  for (int i = 0; i < n; ++i) {
+    Landmark l;
+    const double lat = 53.54 + 0.03 * ((i * 37) % 101) / 101.0;
+    const double lon = 9.95 + 0.05 * ((i * 53) % 97) / 97.0;
+    if (i % 5 == 0) {
+      l.landmark_class = LandmarkClass::kWall;
+      l.geometry_wgs84 = {LatLon{lat, lon}, LatLon{lat + 1e-4, lon + 2e-4}};
+    } else {
+      l.landmark_class = LandmarkClass::kTree;
+      l.geometry_wgs84 = {LatLon{lat, lon}};
+    }
+    l.covariance_en_m2 = IsotropicCovariance(0.3 + 0.001 * (i % 50));
+    l.provenance.source_id = "map:synthetic/" + std::to_string(i);
+    l.provenance.dataset = "synthetic";
+    l.properties_json = "{\"n\":" + std::to_string(i) + "}";
+    m.landmarks.push_back(std::move(l));
+  }
+  return m;
+}
+
+TEST(Import, BulkImportReportsProgressAndKeepsTheContent) {
+  constexpr int kN = 2500;
+  const ParsedMap input = SyntheticMap(kN);
+  auto store = testing::MakeTempStore();
+  ImportOptions options;
+  options.progress_every_landmarks = 300;
+  std::vector<ImportProgress> calls;
+  options.progress = [&calls](const ImportProgress& p) { calls.push_back(p); };
+  ParsedMap moved = input;
+  const ImportReport report = WriteParsedMap(std::move(moved), store.get(), options, "test").value();
+  EXPECT_EQ(report.added, kN);
+  EXPECT_EQ(report.first_revision, Revision(1));
+  EXPECT_EQ(report.last_revision, Revision(1));  // One batch: a bulk load.
+  // Inside the open transaction every 300 rows (never the last row), then the commit.
+  ASSERT_EQ(calls.size(), static_cast<size_t>((kN - 1) / 300 + 1));
+  for (size_t i = 0; i < calls.size(); ++i) {
+    EXPECT_EQ(calls[i].landmarks_total, kN);
+    if (i > 0) {
+      EXPECT_GT(calls[i].landmarks_written, calls[i - 1].landmarks_written);
+    }
+    EXPECT_EQ(calls[i].committed, i + 1 == calls.size());
+    if (i + 1 < calls.size()) {
+      EXPECT_EQ(calls[i].landmarks_written, static_cast<int64_t>(300 * (i + 1)));
+    }
+  }
+  EXPECT_EQ(calls.back().landmarks_written, kN);
+  // The moved-in landmarks are stored as they were parsed.
+  LandmarkQuery all;
+  all.bbox = GeoBox{-180, -90, 180, 90};
+  all.max_results = SIZE_MAX;
+  const std::vector<Landmark> stored = store->QueryLandmarks(all).value().landmarks;
+  ASSERT_EQ(stored.size(), static_cast<size_t>(kN));
+  std::map<std::string, const Landmark*> by_source;
+  for (const Landmark& l : stored) by_source[l.provenance.source_id] = &l;
+  for (const Landmark& want : input.landmarks) {
+    auto it = by_source.find(want.provenance.source_id);
+    ASSERT_NE(it, by_source.end()) << want.provenance.source_id;
+    const Landmark& got = *it->second;
+    EXPECT_EQ(ContentHash(got), ContentHash(want)) << want.provenance.source_id;
+    EXPECT_EQ(got.landmark_class, want.landmark_class);
+    ASSERT_EQ(got.geometry_wgs84.size(), want.geometry_wgs84.size());
+    EXPECT_EQ(got.geometry_wgs84[0].lat_deg, want.geometry_wgs84[0].lat_deg);
+    EXPECT_EQ(got.geometry_wgs84[0].lon_deg, want.geometry_wgs84[0].lon_deg);
+    EXPECT_EQ(got.properties_json, want.properties_json);
+    EXPECT_EQ(got.covariance_en_m2, want.covariance_en_m2);
+  }
+  // Into a store with landmarks: batches of 1000, progress inside each and after each commit.
+  calls.clear();
+  options.batch_size = 1000;
+  ParsedMap changed = SyntheticMap(kN);
+  for (Landmark& l : changed.landmarks) l.properties_json = "{\"changed\":true}";
+  const ImportReport again = WriteParsedMap(std::move(changed), store.get(), options, "test").value();
+  EXPECT_EQ(again.modified, kN);
+  std::vector<int64_t> committed;
+  for (size_t i = 0; i < calls.size(); ++i) {
+    if (i > 0) {
+      EXPECT_GT(calls[i].landmarks_written, calls[i - 1].landmarks_written);
+    }
+    if (calls[i].committed) committed.push_back(calls[i].landmarks_written);
+  }
+  EXPECT_EQ(committed, (std::vector<int64_t>{1000, 2000, 2500}));
+  // 300, 600, 900 rows into each batch of 1000 and 300 into the last one (500 rows), 3 commits.
+  EXPECT_EQ(calls.size(), 3u + 3u + 1u + 3u);
 }
 
 TEST(Import, Lanelet2CountsMatchTheExampleReadme) {
