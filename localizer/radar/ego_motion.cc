@@ -378,18 +378,25 @@ void SelectInliersAndNormalEquations(const std::vector<Equation>& eqs, const Eig
 
 OdrResult FitOdr(const std::vector<Equation>& eqs, const std::vector<int>& idx,
                  const Eigen::Vector3d& start, double fixed_vy, const EgoMotionOptions& o,
-                 std::vector<OdrObservation>* obs_buffer, OdrWorkspace* workspace) {
+                 std::vector<OdrObservation>* obs_buffer,
+                 std::vector<Eigen::Vector2d>* cos_sin_buffer, OdrWorkspace* workspace) {
   std::vector<OdrObservation>& obs = *obs_buffer;
+  std::vector<Eigen::Vector2d>& cos_sin = *cos_sin_buffer;  // Kept from Step 1.
   obs.clear();
   obs.reserve(idx.size());
-  for (int i : idx) obs.push_back(eqs[i].obs);
+  cos_sin.clear();
+  cos_sin.reserve(idx.size());
+  for (int i : idx) {
+    obs.push_back(eqs[i].obs);
+    cos_sin.emplace_back(eqs[i].c, eqs[i].s);
+  }
   OdrOptions odr = o.odr;
   // One radar measures its own 2D velocity only: close the system with v_y of the prior.
   if (CountSensors(eqs, idx, 3) < 2) {
     odr.fix_vy = true;
     odr.fixed_vy_mps = fixed_vy;
   }
-  return SolveOdr(obs, start, odr, workspace);
+  return SolveOdr(obs, cos_sin, start, odr, workspace);
 }
 
 }  // namespace
@@ -399,6 +406,7 @@ struct EgoMotionWorkspace::Buffers {
   std::vector<MsacRow> msac_rows;
   std::vector<double> msac_threshold_sq, normalised_residuals;
   std::vector<OdrObservation> odr_observations;
+  std::vector<Eigen::Vector2d> odr_cos_sin;
   OdrWorkspace odr;
 };
 EgoMotionWorkspace::EgoMotionWorkspace() : buffers_(std::make_unique<Buffers>()) {}
@@ -545,24 +553,38 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
   // Each pass fits the current inliers with the effective variances at the current solution
   // and selects the band around the new one; the selection of a pass and the normal equations
   // of the next are formed in one sweep over the equations.
+  // When the band's edge points make the selection alternate between two sets (this pass selects
+  // the set before the current one), the remaining passes would only flip between them: the set
+  // and the start that the last pass would leave are taken by the parity of the passes left.
   Eigen::Vector3d start(plane[0], plane[1], vy_prior);
   if (options.refine_inliers && options.max_refine_passes > 0) {
     Eigen::Vector3d x = start;
-    std::vector<int> refined;
+    std::vector<int> refined, previous;  // previous: the inliers before idx.
     NormalEquations ne;
     bool fix_vy = false;
     bool solved = FitEffectiveVariance(eqs, idx, vy_prior, &x);
     for (int pass = 0; solved; ++pass) {
+      const Eigen::Vector3d previous_start = start;  // Fitted to `previous` (from pass 1 on).
       start = x;
       SelectInliersAndNormalEquations(eqs, x, k, &refined, &ne, &fix_vy);
       if (!enough(refined) || refined == idx) break;
+      if (pass > 0 && refined == previous) {
+        if ((options.max_refine_passes - 1 - pass) % 2 == 0) {
+          idx.swap(refined);  // The last pass would select `previous` at the current start.
+        } else {
+          start = previous_start;  // It would select idx at a start fitted to `previous`.
+        }
+        break;
+      }
+      previous.swap(idx);
       idx.swap(refined);
       if (pass + 1 >= options.max_refine_passes) break;
       solved = SolveNormalEquations(ne, fix_vy, vy_prior, &x);
     }
   }
   // Step 3a: ODRc on the final inliers.
-  OdrResult odr = FitOdr(eqs, idx, start, vy_prior, options, &ws->odr_observations, &ws->odr);
+  OdrResult odr = FitOdr(eqs, idx, start, vy_prior, options, &ws->odr_observations,
+                         &ws->odr_cos_sin, &ws->odr);
   result.num_inliers = static_cast<int>(idx.size());
   result.num_sensors = CountSensors(eqs, idx, 1);
   if (!odr.converged) {

@@ -283,8 +283,25 @@ OdrWorkspace& OdrWorkspace::operator=(const OdrWorkspace&) { return *this; }
 OdrWorkspace::OdrWorkspace(OdrWorkspace&&) noexcept = default;
 OdrWorkspace& OdrWorkspace::operator=(OdrWorkspace&&) noexcept = default;
 
-OdrResult SolveOdr(const std::vector<OdrObservation>& observations, const Eigen::Vector3d& start,
-                   const OdrOptions& options, OdrWorkspace* workspace) {
+namespace {
+
+// cos and sin of observation i's azimuth: from `cos_sin` when given, else computed.
+inline void ObservedCosSin(const std::vector<OdrObservation>& observations,
+                           const std::vector<Eigen::Vector2d>* cos_sin, size_t i, double* c,
+                           double* s) {
+  if (cos_sin != nullptr) {
+    *c = (*cos_sin)[i][0];
+    *s = (*cos_sin)[i][1];
+    return;
+  }
+  const double azimuth_rad = observations[i].azimuth_rad;  // A local: cos and sin fused.
+  *c = std::cos(azimuth_rad);
+  *s = std::sin(azimuth_rad);
+}
+
+OdrResult SolveOdrImpl(const std::vector<OdrObservation>& observations,
+                       const std::vector<Eigen::Vector2d>* cos_sin, const Eigen::Vector3d& start,
+                       const OdrOptions& options, OdrWorkspace* workspace) {
   OdrResult result;
   const size_t n = observations.size();
   if (n < 4) return result;
@@ -294,10 +311,8 @@ OdrResult SolveOdr(const std::vector<OdrObservation>& observations, const Eigen:
   points.resize(n);
   for (size_t i = 0; i < n; ++i) {
     const auto& o = observations[i];
-    const double azimuth_rad = o.azimuth_rad;  // A local: the compiler fuses cos and sin.
     Point& p = points[i];
-    p.cos0 = std::cos(azimuth_rad);
-    p.sin0 = std::sin(azimuth_rad);
+    ObservedCosSin(observations, cos_sin, i, &p.cos0, &p.sin0);
     p.y = o.velocity_mps;
     p.sensor_x_m = o.sensor_x_m;
     p.sensor_y_m = o.sensor_y_m;
@@ -350,8 +365,7 @@ OdrResult SolveOdr(const std::vector<OdrObservation>& observations, const Eigen:
         for (size_t i = 0; i < n; ++i) {
           const auto& o = observations[i];
           Point& p = points[i];
-          p.cos0 = std::cos(o.azimuth_rad);
-          p.sin0 = std::sin(o.azimuth_rad);
+          ObservedCosSin(observations, cos_sin, i, &p.cos0, &p.sin0);
           p.y = o.velocity_mps;
           delta[i] += shift[i];
         }
@@ -390,6 +404,20 @@ OdrResult SolveOdr(const std::vector<OdrObservation>& observations, const Eigen:
   result.covariance = result.covariance_unscaled * result.residual_variance;
   result.azimuth_corrections_rad = delta;
   return result;
+}
+
+}  // namespace
+
+OdrResult SolveOdr(const std::vector<OdrObservation>& observations, const Eigen::Vector3d& start,
+                   const OdrOptions& options, OdrWorkspace* workspace) {
+  return SolveOdrImpl(observations, nullptr, start, options, workspace);
+}
+
+OdrResult SolveOdr(const std::vector<OdrObservation>& observations,
+                   const std::vector<Eigen::Vector2d>& cos_sin, const Eigen::Vector3d& start,
+                   const OdrOptions& options, OdrWorkspace* workspace) {
+  if (cos_sin.size() != observations.size()) return OdrResult();  // Not converged.
+  return SolveOdrImpl(observations, &cos_sin, start, options, workspace);
 }
 
 }  // namespace rl::radar

@@ -101,4 +101,12 @@ class OdrWorkspace {
 OdrResult SolveOdr(const std::vector<OdrObservation>& observations, const Eigen::Vector3d& start,
                    const OdrOptions& options, OdrWorkspace* workspace = nullptr);
 
+// The same with cos and sin of each observation's azimuth_rad given by the caller (cos_sin[i] =
+// (cos, sin) of observations[i].azimuth_rad, e.g. kept from building the equations), so that
+// the fit computes no trigonometric function of the observations. Sizes must match (else the
+// result is not converged).
+OdrResult SolveOdr(const std::vector<OdrObservation>& observations,
+                   const std::vector<Eigen::Vector2d>& cos_sin, const Eigen::Vector3d& start,
+                   const OdrOptions& options, OdrWorkspace* workspace = nullptr);
+
 }  // namespace rl::radar

@@ -187,6 +187,35 @@ TEST(Odr, CovarianceMatchesTheSpreadOfEstimates) {
   }
 }
 
+TEST(Odr, GivenCosSinGiveTheSameFit) {
+  // Wide azimuth noise (the compensation refits) and datasheet noise (the refit is skipped).
+  for (const double sigma_az : {0.08, 0.0087}) {
+    const auto obs = MakeObservations(Eigen::Vector3d(0.3, 15.0, 0.2), 4, 80, sigma_az, 0.05, 7);
+    std::vector<Eigen::Vector2d> cos_sin;
+    for (const auto& o : obs) {
+      cos_sin.emplace_back(std::cos(o.azimuth_rad), std::sin(o.azimuth_rad));
+    }
+    const Eigen::Vector3d start(0.0, 14.0, 0.0);
+    OdrWorkspace workspace;
+    const OdrResult a = SolveOdr(obs, start, OdrOptions{});
+    const OdrResult b = SolveOdr(obs, cos_sin, start, OdrOptions{}, &workspace);
+    ASSERT_TRUE(a.converged);
+    ASSERT_TRUE(b.converged);
+    EXPECT_EQ(a.iterations, b.iterations) << sigma_az;
+    EXPECT_LT((a.motion - b.motion).cwiseAbs().maxCoeff(), 1e-12) << sigma_az;
+    EXPECT_LT((a.covariance - b.covariance).cwiseAbs().maxCoeff(), 1e-12) << sigma_az;
+    // cos/sin of other azimuths give another fit; a size mismatch is refused.
+    std::vector<Eigen::Vector2d> rotated;
+    for (const auto& o : obs) {
+      rotated.emplace_back(std::cos(o.azimuth_rad + 0.05), std::sin(o.azimuth_rad + 0.05));
+    }
+    const OdrResult c = SolveOdr(obs, rotated, start, OdrOptions{}, &workspace);
+    EXPECT_GT((a.motion - c.motion).norm(), 1e-3) << sigma_az;
+    cos_sin.pop_back();
+    EXPECT_FALSE(SolveOdr(obs, cos_sin, start, OdrOptions{}, &workspace).converged);
+  }
+}
+
 TEST(Odr, TooFewObservationsDoNotConverge) {
   const auto obs = MakeObservations(Eigen::Vector3d(0, 5, 0), 1, 3, 0.01, 0.03, 1);
   EXPECT_FALSE(SolveOdr(obs, Eigen::Vector3d::Zero(), OdrOptions{}).converged);
