@@ -202,6 +202,64 @@ TEST(Import, BulkImportReportsProgressAndKeepsTheContent) {
   EXPECT_EQ(calls.size(), 3u + 3u + 1u + 3u);
 }
 
+// Stored maps keep their content_hash column: a re-import compares against it, so the hash of
+// given content must never change. The values are FNV-1a over the documented byte layout
+// (little-endian int64 and float64, computed independently of this code).
+TEST(ContentHash, ValuesOfStoredMapsStayValid) {
+  Landmark corner;
+  corner.landmark_class = LandmarkClass::kCorner;
+  corner.geometry_wgs84 = {LatLon{53.55, 9.99}};
+  corner.covariance_en_m2 = IsotropicCovariance(0.5);
+  corner.provenance.source_id = "osm:node/123";
+  corner.provenance.dataset = "not hashed";
+  EXPECT_EQ(ContentHash(corner), 7512509109718703972ULL);
+  Landmark rail;
+  rail.landmark_class = LandmarkClass::kGuardrail;
+  rail.geometry_wgs84 = {LatLon{53.55, 9.99}, LatLon{53.5501, -0.0}};
+  rail.covariance_en_m2 << 0.04, 0.01, 0.01, 0.09;
+  rail.provenance.source = LandmarkSource::kFleet;
+  rail.provenance.source_id = "fleet:wall/7";
+  rail.provenance.drive_ids = {"drive_a", "drive_b"};
+  rail.evidence.observation_count = 12;
+  rail.evidence.first_seen = UnixTime{1.7e9};
+  rail.evidence.last_seen = UnixTime{1.7e9 + 3600.5};
+  rail.state = LandmarkState::kProposed;
+  rail.properties_json = R"({"height":"2"})";
+  EXPECT_EQ(ContentHash(rail), 7572676643203102018ULL);
+  EXPECT_TRUE(ValidateLandmark(rail).ok());
+  rail.geometry_wgs84[1].lon_deg = 0.0;  // -0 and +0 hash alike.
+  EXPECT_EQ(ContentHash(rail), 7572676643203102018ULL);
+}
+
+TEST(ValidateLandmark, NamesTheSourceIdAndTheField) {
+  Landmark l;
+  l.landmark_class = LandmarkClass::kWall;
+  l.provenance.source_id = "osm:way/9";
+  l.geometry_wgs84 = {LatLon{53.55, 9.99}, LatLon{91.0, 9.99}};
+  Status s = ValidateLandmark(l);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.ToString().find("landmark 'osm:way/9': geometry vertex 1"), std::string::npos) << s.ToString();
+  EXPECT_NE(s.ToString().find("latitude"), std::string::npos) << s.ToString();
+  l.geometry_wgs84 = {LatLon{53.55, 9.99}};
+  s = ValidateLandmark(l);
+  EXPECT_NE(s.ToString().find("landmark 'osm:way/9': geometry of class wall needs >= 2 vertices, has 1"),
+            std::string::npos) << s.ToString();
+  l.geometry_wgs84 = {LatLon{53.55, 9.99}, LatLon{53.55, 9.99}};
+  EXPECT_NE(ValidateLandmark(l).ToString().find("polyline has no length"), std::string::npos);
+  l.geometry_wgs84 = {LatLon{53.55, 9.99}, LatLon{53.56, 9.99}};
+  EXPECT_TRUE(ValidateLandmark(l).ok());
+  l.covariance_en_m2(0, 1) = 0.3;
+  EXPECT_NE(ValidateLandmark(l).ToString().find("landmark 'osm:way/9': covariance is not symmetric"),
+            std::string::npos);
+  l.covariance_en_m2(1, 0) = 0.3;
+  EXPECT_NE(ValidateLandmark(l).ToString().find("not positive semi-definite"), std::string::npos);
+  l.covariance_en_m2 = IsotropicCovariance(0.5);
+  l.properties_json = "[]";
+  EXPECT_NE(ValidateLandmark(l).ToString().find("properties_json is not a JSON object"), std::string::npos);
+  l.provenance.source_id.clear();
+  EXPECT_NE(ValidateLandmark(l).ToString().find("without provenance.source_id"), std::string::npos);
+}
+
 TEST(Import, Lanelet2CountsMatchTheExampleReadme) {
   RL_REQUIRE_SHARED_DATA();
   const ParsedMap m = ParseMapDocument(ReadFile(Lanelet2Path()), "lanelet2", {}).value();
