@@ -96,6 +96,11 @@ json::Value SummaryToJson(const slam::GraphLocalizerSummary& s) {
   v["map_ambiguous"] = s.map_ambiguous;
   v["map_rejected_inconsistent"] = s.map_rejected_inconsistent;
   v["landmarks_forgotten"] = s.landmarks_forgotten;
+  v["init_map_attempts"] = s.init_map_attempts;
+  json::Value outcomes = json::Value::MakeObject();
+  for (const auto& [name, n] : s.init_map_outcomes) outcomes[name] = n;
+  v["init_map_outcomes"] = outcomes;
+  v["init_map_best_inliers"] = s.init_map_best_inliers;
   return v;
 }
 

@@ -24,7 +24,8 @@ Status GraphLocalizerOptions::Validate() const {
                    initial_pose_sigma_yaw_rad, init_gnss_window_s, init_landmark_window_s,
                    divergence_distance_m, identified_outlier_distance_m, new_landmark_min_chi2,
                    map_support_window_s, map_support_chi2, map_support_ratio, local_search_radius_m,
-                   local_grid_cell_m, init_map_window_s, init_map_min_radius_m,
+                   local_grid_cell_m, init_map_window_s, init_map_max_window_s, init_map_merge_m,
+                   init_map_min_radius_m,
                    init_map_max_sigma_m, map_alignment.yaw_step_rad, map_alignment.bin_m,
                    map_alignment.max_range_m, map_alignment.inlier_distance_m, map_alignment.ambiguity_ratio}) {
     if (!(v > 0.0) || !std::isfinite(v)) {
@@ -93,7 +94,9 @@ void GraphLocalizer::AddObservations(const ObservationBatch& batch) {
   if (!initialised_ && map_ && options_.init_from_map) {
     init_batches_.push_back(batch);
     init_batches_fresh_ = true;
-    while (!init_batches_.empty() && batch.t - init_batches_.front().t > options_.init_map_window_s) {
+    const double window_s = motion_.HasMotionSource() ? std::max(options_.init_map_window_s, options_.init_map_max_window_s)
+                                                      : options_.init_map_window_s;
+    while (!init_batches_.empty() && batch.t - init_batches_.front().t > window_s) {
       init_batches_.pop_front();
     }
   }

@@ -83,10 +83,17 @@ struct GraphLocalizerOptions {
   int init_gnss_min_fixes = 5;
   double init_landmark_window_s = 5.0;
   // Before the vehicle has travelled enough for a GNSS heading: align the point observations
-  // of the last init_map_window_s to the map within max(init_map_min_radius_m, 3 sigma) of the
-  // newest GNSS fix (map_alignment.h). Covers the drive from its first fix, standing included.
+  // to the map within max(init_map_min_radius_m, 3 sigma) of the newest GNSS fix
+  // (map_alignment.h). Covers the drive from its first fix, standing included. The evidence
+  // grows: with a motion source the observations of the last init_map_max_window_s enter in
+  // the dead-reckoning frame (cm over a few seconds), so a start where few landmarks are near
+  // is aligned once the vehicle has seen enough of them; without one only the last
+  // init_map_window_s (a scan or two). Observations of one landmark (within
+  // init_map_merge_m in the dead-reckoning frame, same classes) enter once.
   bool init_from_map = true;
   double init_map_window_s = 0.15;
+  double init_map_max_window_s = 5.0;
+  double init_map_merge_m = 0.5;
   double init_map_min_radius_m = 5.0;
   double init_map_max_sigma_m = 0.3;     // Only observations this precise take part (not camera ranges).
   MapAlignmentOptions map_alignment;
@@ -131,6 +138,10 @@ struct GraphLocalizerSummary {
   int map_ambiguous = 0;
   int map_rejected_inconsistent = 0;
   int landmarks_forgotten = 0;
+  // Map alignment before initialisation (map_alignment.h): attempts and why each ended.
+  int init_map_attempts = 0;
+  std::map<std::string, int> init_map_outcomes;  // MapAlignmentOutcomeName -> count.
+  int init_map_best_inliers = 0;                 // Most distinct map landmarks any attempt explained.
 };
 
 class GraphLocalizer {
@@ -217,6 +228,9 @@ class GraphLocalizer {
   std::deque<IdentifiedSighting> id_history_;
   std::deque<ObservationBatch> init_batches_;    // Before initialisation, for AlignToMapNearGnss.
   bool init_batches_fresh_ = false;
+  // The evidence of the last alignment attempt: a new attempt needs a new fix or more of it.
+  std::optional<Timestamp> init_map_last_fix_t_;
+  size_t init_map_last_observations_ = 0;
 
   bool initialised_ = false;
   Eigen::Matrix3d newest_covariance_ = Eigen::Matrix3d::Identity();

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <tuple>
 
 #include "localizer/slam/graph_localizer.h"
 #include "localizer/slam/rigid_alignment.h"
@@ -45,22 +46,39 @@ std::optional<SE2> GraphLocalizer::AlignToMapNearGnss(Timestamp t) {
   const double sigma = std::max(options_.gnss_min_sigma_m, g.sigma_m > 0.0 ? g.sigma_m : options_.gnss_default_sigma_m);
   // The antenna's lever arm is unknown in direction until the heading is: widen the radius.
   const double radius = std::max(options_.init_map_min_radius_m, 3.0 * sigma) + g.antenna_in_vehicle.norm();
+  // Observations in the dead-reckoning frame; one per landmark (merge cell and classes).
   std::vector<AlignmentObservation> observations;
+  std::set<std::tuple<int64_t, int64_t, int>> seen;
   for (const ObservationBatch& b : init_batches_) {
     const SE2 T_odom_vehicle = motion_.OdomPoseAt(b.t);
     for (const Observation& o : b.observations) {
       if (o.kind != ObservationKind::kPoint || ObservationSigma(b.source, o) > options_.init_map_max_sigma_m) continue;
       AlignmentObservation a;
       a.p_in_odom = T_odom_vehicle * o.p0_in_vehicle;
+      const int class_key = o.landmark_class ? static_cast<int>(*o.landmark_class) : -1;
+      const auto cell = std::make_tuple(static_cast<int64_t>(std::floor(a.p_in_odom.x() / options_.init_map_merge_m)),
+                                        static_cast<int64_t>(std::floor(a.p_in_odom.y() / options_.init_map_merge_m)),
+                                        class_key);
+      if (!seen.insert(cell).second) continue;
       a.classes = o.landmark_class ? std::vector<LandmarkClass>{*o.landmark_class}
                                    : std::vector<LandmarkClass>{LandmarkClass::kPole, LandmarkClass::kTree,
                                                                 LandmarkClass::kCorner};
       observations.push_back(a);
     }
   }
-  // The fix is at g.t; the vehicle has moved little since (a few hundred ms at most).
+  // Retry only with new evidence: a new fix, or more landmarks seen than at the last attempt.
+  if (init_map_last_fix_t_.has_value() && *init_map_last_fix_t_ == g.t &&
+      observations.size() <= init_map_last_observations_) {
+    return std::nullopt;
+  }
+  init_map_last_fix_t_ = g.t;
+  init_map_last_observations_ = observations.size();
+  MapAlignmentReport report;
   const auto a = AlignToMap(observations, motion_.OdomPoseAt(g.t), g.position_in_map, radius, *map_,
-                            options_.map_alignment);
+                            options_.map_alignment, &report);
+  ++summary_.init_map_attempts;
+  ++summary_.init_map_outcomes[MapAlignmentOutcomeName(report.outcome)];
+  summary_.init_map_best_inliers = std::max(summary_.init_map_best_inliers, report.inliers);
   if (!a) return std::nullopt;
   init_batches_.clear();
   return a->T_map_odom * motion_.OdomPoseAt(t);

@@ -35,10 +35,26 @@ int CountInliers(const std::vector<AlignmentObservation>& obs, const SE2& T, con
 
 }  // namespace
 
+const char* MapAlignmentOutcomeName(MapAlignmentReport::Outcome outcome) {
+  switch (outcome) {
+    case MapAlignmentReport::Outcome::kAligned: return "aligned";
+    case MapAlignmentReport::Outcome::kTooFewObservations: return "too_few_observations";
+    case MapAlignmentReport::Outcome::kNoPeak: return "no_peak";
+    case MapAlignmentReport::Outcome::kTooFewInliers: return "too_few_inliers";
+    case MapAlignmentReport::Outcome::kAmbiguous: return "ambiguous";
+    case MapAlignmentReport::Outcome::kOutsidePrior: return "outside_prior";
+  }
+  return "unknown";
+}
+
 std::optional<MapAlignment> AlignToMap(const std::vector<AlignmentObservation>& observations,
                                        const SE2& vehicle_in_odom, const Eigen::Vector2d& prior_in_map,
                                        double prior_radius_m, const MapIndex& map,
-                                       const MapAlignmentOptions& options) {
+                                       const MapAlignmentOptions& options, MapAlignmentReport* report) {
+  MapAlignmentReport local_report;
+  MapAlignmentReport& rep = report != nullptr ? *report : local_report;
+  rep = MapAlignmentReport{};
+  using Outcome = MapAlignmentReport::Outcome;
   // Observations relative to the vehicle, near enough for the heading steps.
   std::vector<AlignmentObservation> obs;
   std::vector<Eigen::Vector2d> in_vehicle;
@@ -49,7 +65,9 @@ std::optional<MapAlignment> AlignToMap(const std::vector<AlignmentObservation>& 
     obs.push_back(o);
     in_vehicle.push_back(v);
   }
+  rep.observations = static_cast<int>(obs.size());
   if (static_cast<int>(obs.size()) < options.min_inliers) return std::nullopt;
+  rep.outcome = Outcome::kNoPeak;
 
   // 1. Votes: per heading, translation bins of the vehicle position, one vote per map landmark.
   const int num_yaw = static_cast<int>(std::ceil(2.0 * M_PI / options.yaw_step_rad));
@@ -104,6 +122,7 @@ std::optional<MapAlignment> AlignToMap(const std::vector<AlignmentObservation>& 
     refined.push_back(a);
   }
   if (refined.empty()) return std::nullopt;
+  rep.outcome = Outcome::kTooFewInliers;
   std::sort(refined.begin(), refined.end(),
             [](const MapAlignment& a, const MapAlignment& b) { return a.inliers > b.inliers; });
   MapAlignment best = refined.front();
@@ -113,11 +132,16 @@ std::optional<MapAlignment> AlignToMap(const std::vector<AlignmentObservation>& 
                           std::abs(WrapAngle(d.yaw())) > options.distinct_yaw_rad;
     if (distinct) best.runner_up = std::max(best.runner_up, refined[k].inliers);
   }
+  rep.inliers = best.inliers;
+  rep.runner_up = best.runner_up;
   if (best.inliers < options.min_inliers) return std::nullopt;
+  rep.outcome = Outcome::kAmbiguous;
   if (best.inliers < options.ambiguity_ratio * best.runner_up) return std::nullopt;
   // The prior bounds the vehicle position.
+  rep.outcome = Outcome::kOutsidePrior;
   const Eigen::Vector2d vehicle = best.T_map_odom * vehicle_in_odom.translation();
   if ((vehicle - prior_in_map).norm() > prior_radius_m + options.bin_m) return std::nullopt;
+  rep.outcome = Outcome::kAligned;
   return best;
 }
 

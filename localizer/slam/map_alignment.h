@@ -28,7 +28,7 @@ namespace rl::slam {
 struct MapAlignmentOptions {
   double yaw_step_rad = M_PI / 180.0;        // Finer: slower; coarser: peaks smeared at long range.
   double bin_m = 1.0;                        // Translation bin of the vote.
-  double max_range_m = 30.0;                 // Farther observations are left out (yaw step x range).
+  double max_range_m = 50.0;                 // Farther observations are left out (yaw step x range).
   double inlier_distance_m = 0.5;
   int min_inliers = 6;                       // Distinct map landmarks explained by the best pose.
   double ambiguity_ratio = 1.5;              // Best / best of the poses farther than below.
@@ -50,10 +50,21 @@ struct MapAlignment {
   double rms_m = 0.0;       // Of the inlier pairs.
 };
 
+// Why an alignment did or did not take (for the run summary).
+struct MapAlignmentReport {
+  enum class Outcome { kAligned, kTooFewObservations, kNoPeak, kTooFewInliers, kAmbiguous, kOutsidePrior };
+  Outcome outcome = Outcome::kTooFewObservations;
+  int observations = 0;     // Within max_range_m, with a class.
+  int inliers = 0;          // Of the best refined pose (0 before refinement).
+  int runner_up = 0;
+};
+const char* MapAlignmentOutcomeName(MapAlignmentReport::Outcome outcome);
+
 // The vehicle at `vehicle_in_odom` is within prior_radius_m of prior_in_map (e.g. a GNSS fix).
 std::optional<MapAlignment> AlignToMap(const std::vector<AlignmentObservation>& observations,
                                        const SE2& vehicle_in_odom, const Eigen::Vector2d& prior_in_map,
                                        double prior_radius_m, const MapIndex& map,
-                                       const MapAlignmentOptions& options = {});
+                                       const MapAlignmentOptions& options = {},
+                                       MapAlignmentReport* report = nullptr);
 
 }  // namespace rl::slam

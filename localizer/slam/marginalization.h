@@ -35,6 +35,22 @@ struct LinearSystem {
 LinearSystem Linearize(const std::vector<ResidualTerm>& terms, const std::vector<double*>& order,
                        const std::unordered_map<double*, BlockLayout>& layouts);
 
+// The residual and Jacobians (row-major, one per block) of one term at the current values,
+// reweighted by sqrt(rho') of its robust loss. False where the term does not count (the cost
+// fails to evaluate, or the loss gives it no weight).
+using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+bool EvaluateWeighted(const ResidualTerm& term, Eigen::VectorXd* r, std::vector<RowMajorMatrix>* jacobians);
+
+// Information H_ff of the blocks `kept` after eliminating every other block the terms touch
+// by the Schur complement, where the eliminated blocks are independent (no term touches two
+// of them: the landmarks of a window without a marginal prior between them) so that each is
+// eliminated on its own, O(k^2) for a landmark seen from k poses, instead of factorising the
+// whole system. Terms that touch two eliminated blocks make it return nullopt.
+std::optional<LinearSystem> LinearizeEliminated(const std::vector<ResidualTerm>& terms,
+                                                const std::vector<double*>& kept,
+                                                const std::unordered_map<double*, BlockLayout>& layouts,
+                                                double regularisation = 1e-9);
+
 struct MarginalPrior {
   std::vector<double*> blocks;          // The remaining blocks it constrains.
   std::vector<BlockLayout> layouts;

@@ -21,6 +21,10 @@ Eigen::Matrix3d SqrtInformation3(const Eigen::Matrix3d& covariance) {
 Status SlidingWindowOptions::Validate() const {
   if (max_poses < 2) return InvalidArgumentError("sliding window: max_poses must be >= 2");
   if (max_iterations < 1) return InvalidArgumentError("sliding window: max_iterations must be >= 1");
+  if (!(function_tolerance > 0.0)) return InvalidArgumentError("sliding window: function_tolerance must be positive");
+  if (marginal_drop_min_observations < 0) {
+    return InvalidArgumentError("sliding window: marginal_drop_min_observations must be >= 0");
+  }
   if (!(observation_huber_scale > 0.0) || !(gnss_cauchy_scale > 0.0) || !(map_cauchy_scale > 0.0)) {
     return InvalidArgumentError("sliding window: robust kernel scales must be positive");
   }
@@ -165,6 +169,24 @@ SolveReport SlidingWindowGraph::Solve() {
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
   so.minimizer_progress_to_stdout = false;
+  if (so.linear_solver_type == ceres::DENSE_SCHUR || so.linear_solver_type == ceres::SPARSE_SCHUR) {
+    // Schur elimination of the landmarks (each couples only to poses and its own priors); the
+    // landmarks a marginal prior ties together stay with the poses in the reduced system.
+    const std::unordered_set<const double*> coupled = CoupledLandmarkBlocks();
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    int eliminated = 0;
+    for (const auto& [id, l] : landmarks_) {
+      const bool e = coupled.count(l->x) == 0;
+      ordering->AddElementToGroup(l->x, e ? 0 : 1);
+      eliminated += e ? 1 : 0;
+    }
+    for (const auto& [id, p] : poses_) ordering->AddElementToGroup(p->x, 1);
+    if (eliminated > 0) {
+      so.linear_solver_ordering = ordering;
+    } else {
+      so.linear_solver_type = ceres::DENSE_QR;
+    }
+  }
   ceres::Solver::Summary summary;
   ceres::Solve(so, problem_.get(), &summary);
   report.iterations = static_cast<int>(summary.iterations.size());
@@ -213,8 +235,27 @@ std::vector<LandmarkStateId> SlidingWindowGraph::MarginalizeOldPoses() {
       problem_->GetResidualBlocksForParameterBlock(b, &r);
       blocks.insert(r.begin(), r.end());
     }
+    // Sparsification: an observation of a map-anchored landmark that stays in the window with
+    // enough other observations is dropped instead of marginalised, so that the prior does not
+    // tie that landmark to the poses (a dense prior over every landmark of the oldest pose
+    // makes every solve pay for it). Information is lost, never invented.
+    std::unordered_map<const double*, int> other_observations;
+    if (options_.marginal_drop_min_observations > 0) {
+      for (const auto& [id, l] : landmarks_) {
+        if (!map_priors_.count(id)) continue;
+        other_observations[l->x] = static_cast<int>(
+            std::count_if(l->observed_by.begin(), l->observed_by.end(), [&](NodeId n) { return n != oldest; }));
+      }
+    }
     std::vector<ResidualTerm> terms;
-    for (ceres::ResidualBlockId id : blocks) terms.push_back(TermOf(id));
+    for (ceres::ResidualBlockId id : blocks) {
+      ResidualTerm term = TermOf(id);
+      if (options_.marginal_drop_min_observations > 0 && term.blocks.size() == 2 && term.blocks[0] == p.x) {
+        auto it = other_observations.find(term.blocks[1]);
+        if (it != other_observations.end() && it->second >= options_.marginal_drop_min_observations) continue;
+      }
+      terms.push_back(term);
+    }
     const std::optional<MarginalPrior> prior = Marginalize(terms, marginalised, Layouts());
     // Removing the parameter blocks removes (and deletes) every factor that touches them.
     for (ceres::ResidualBlockId id : blocks) {
@@ -237,27 +278,53 @@ std::vector<LandmarkStateId> SlidingWindowGraph::MarginalizeOldPoses() {
   return left;
 }
 
+std::unordered_set<const double*> SlidingWindowGraph::CoupledLandmarkBlocks() const {
+  std::unordered_set<const double*> coupled;
+  for (ceres::ResidualBlockId id : priors_) {
+    std::vector<double*> blocks;
+    problem_->GetParameterBlocksForResidualBlock(id, &blocks);
+    if (blocks.size() > 1) coupled.insert(blocks.begin(), blocks.end());
+  }
+  return coupled;
+}
+
 std::optional<Eigen::Matrix3d> SlidingWindowGraph::PoseCovariance(NodeId node) const {
   auto it = poses_.find(node);
   if (it == poses_.end()) return std::nullopt;
-  std::vector<double*> order;
-  for (const auto& [id, l] : landmarks_) order.push_back(l->x);
-  for (const auto& [id, p] : poses_) {
-    if (id != node) order.push_back(p->x);
-  }
-  order.push_back(it->second->x);
   std::vector<ceres::ResidualBlockId> ids;
   problem_->GetResidualBlocks(&ids);
   std::vector<ResidualTerm> terms;
   for (auto id : ids) terms.push_back(TermOf(id));
-  LinearSystem sys = Linearize(terms, order, Layouts());
+  // The landmarks that no marginal prior ties together are eliminated one by one (Schur
+  // complement); the poses and the tied landmarks remain, the pose asked for last.
+  const std::unordered_set<const double*> coupled = CoupledLandmarkBlocks();
+  std::vector<double*> order;
+  for (const auto& [id, l] : landmarks_) {
+    if (coupled.count(l->x)) order.push_back(l->x);
+  }
+  for (const auto& [id, p] : poses_) {
+    if (id != node) order.push_back(p->x);
+  }
+  order.push_back(it->second->x);
+  std::optional<LinearSystem> reduced = LinearizeEliminated(terms, order, Layouts());
+  if (!reduced.has_value()) {
+    // A term couples two eliminated landmarks: the whole system.
+    order.clear();
+    for (const auto& [id, l] : landmarks_) order.push_back(l->x);
+    for (const auto& [id, p] : poses_) {
+      if (id != node) order.push_back(p->x);
+    }
+    order.push_back(it->second->x);
+    reduced = Linearize(terms, order, Layouts());
+  }
+  LinearSystem& sys = *reduced;
   // With H = L L^T and the pose last, the pose's marginal information is L22 L22^T.
   const int n = static_cast<int>(sys.H.rows());
+  if (n < 3) return std::nullopt;
   sys.H.diagonal().array() += 1e-9;
   Eigen::LLT<Eigen::MatrixXd> llt(sys.H);
   if (llt.info() != Eigen::Success) return std::nullopt;
   const Eigen::Matrix3d L22 = Eigen::MatrixXd(llt.matrixL()).bottomRightCorner(3, 3);
-  if (n < 3) return std::nullopt;
   return (L22 * L22.transpose()).inverse();
 }
 

@@ -13,6 +13,7 @@
 #include <memory>
 #include <optional>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include <ceres/ceres.h>
@@ -30,15 +31,27 @@ namespace rl::slam {
 struct SlidingWindowOptions {
   int max_poses = 40;                 // P. Longer: more smoothing and latency-free re-linearisation, more time.
   int max_iterations = 8;             // Per update; warm-started, so few are needed.
-  double function_tolerance = 1e-6;
+  // Relative cost change that ends a solve. 1e-4 halves the iterations of 1e-6 on the city
+  // drives (most solves ran into max_iterations) with the same accuracy (slam README).
+  double function_tolerance = 1e-4;
   // Robust kernels (scale in units of the residual's sigma). Observations: Huber (efficient
   // for inliers, linear beyond); GNSS and map priors: Cauchy (multipath and wrong associations
   // are gross errors).
   double observation_huber_scale = 2.0;
   double gnss_cauchy_scale = 2.0;
   double map_cauchy_scale = 2.0;
-  // Sparse Cholesky handles the dense marginal prior; dense QR is faster for tiny windows.
-  ceres::LinearSolverType linear_solver = ceres::SPARSE_NORMAL_CHOLESKY;
+  // DENSE_SCHUR eliminates the landmarks (2x2 blocks, each tied only to poses) and factorises
+  // the dense reduced system of the poses and of the landmarks a marginal prior ties to them:
+  // 2x faster than SPARSE_NORMAL_CHOLESKY on a 40-pose window with lidar (the supernodal
+  // factorisation of the whole system dominated), and single-threaded. SPARSE_SCHUR suits
+  // windows of hundreds of poses; any other Ceres solver works.
+  ceres::LinearSolverType linear_solver = ceres::DENSE_SCHUR;
+  // Marginalisation: an observation from the leaving pose of a landmark with a map prior that
+  // keeps at least this many observations in the window is dropped, not marginalised, so the
+  // marginal prior ties fewer landmarks to the poses (0: all marginalised, the exact Schur
+  // complement). Landmarks without a map prior are always marginalised: in mapping mode and
+  // through a jump their old observations are the information that holds the trajectory.
+  int marginal_drop_min_observations = 3;
   Status Validate() const;
 };
 
@@ -114,6 +127,8 @@ class SlidingWindowGraph {
   std::unordered_map<double*, BlockLayout> Layouts() const;
   ResidualTerm TermOf(ceres::ResidualBlockId id) const;
   void AddPrior(const MarginalPrior& prior);
+  // Landmark (and pose) blocks that a marginal prior ties to other blocks.
+  std::unordered_set<const double*> CoupledLandmarkBlocks() const;
 
   SlidingWindowOptions options_;
   std::unique_ptr<ceres::Problem> problem_;

@@ -70,6 +70,42 @@ TEST_P(LocalizerSeedTest, InitialisesFromTheMapAtTheFirstGnssFix) {
   EXPECT_LT(r.max_error_m, 0.5);
 }
 
+// Few landmarks per scan (a sparse street, a short range): no single scan aligns, the evidence
+// of the last seconds in the dead-reckoning frame does (initialisation with growing evidence).
+TEST_P(LocalizerSeedTest, InitialisesFromTheMapWithEvidenceGatheredOverSeconds) {
+  SlamSceneOptions so;
+  so.seed = GetParam();
+  so.duration_s = 20.0;
+  so.pole_jitter_m = 2.0;
+  so.detection_probability = 0.1;
+  so.sensor_range_m = 20.0;
+  const auto scene = MakeStadiumScene(so);
+  GraphLocalizerOptions o;
+  o.expect_gnss = true;
+  o.init_from_map = true;
+  o.init_gnss_min_travel_m = 1e3;  // No GNSS heading: the map alone initialises.
+  GraphLocalizerOptions one_scan = o;
+  one_scan.init_map_max_window_s = one_scan.init_map_window_s;
+  GraphLocalizer loc_one_scan(one_scan);
+  loc_one_scan.SetMap(scene.map);
+  RunScene(scene, &loc_one_scan, true, true, true);
+  EXPECT_GT(loc_one_scan.summary().init_map_attempts, 5);
+  EXPECT_GT(loc_one_scan.summary().init_map_outcomes.count("too_few_observations"), 0u);
+
+  GraphLocalizer loc(o);
+  loc.SetMap(scene.map);
+  const auto r = RunScene(scene, &loc, true, true, true);
+  EXPECT_EQ(loc.summary().initialised_by, "map");
+  ASSERT_TRUE(loc.summary().initialised_at.has_value());
+  EXPECT_LT(loc.summary().initialised_at->seconds, 4.0);
+  if (loc_one_scan.summary().initialised_at.has_value()) {
+    EXPECT_LT(loc.summary().initialised_at->seconds, loc_one_scan.summary().initialised_at->seconds);
+  }
+  EXPECT_EQ(loc.summary().init_map_outcomes.at("aligned"), 1);
+  ASSERT_FALSE(r.poses.empty());
+  EXPECT_LT(r.max_error_m, 0.5);
+}
+
 // GNSS fixes 8 m off for 20 s (claimed sigma 1 m) while the poles agree with the map.
 TEST_P(LocalizerSeedTest, GnssMultipathDoesNotReinitialiseWhileTheMapAgrees) {
   SlamSceneOptions so;

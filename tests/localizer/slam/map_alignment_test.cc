@@ -97,8 +97,55 @@ TEST(MapAlignment, NeedsEnoughObservations) {
   const SE2 truth(0.0, 0.0, 1.0);
   auto obs = Observe(index.landmarks(), truth, 1, 0);
   obs.resize(std::min<size_t>(obs.size(), 4));
-  EXPECT_FALSE(AlignToMap(obs, SE2(), truth.translation(), 5.0, index).has_value());
-  EXPECT_FALSE(AlignToMap({}, SE2(), truth.translation(), 5.0, index).has_value());
+  MapAlignmentReport report;
+  EXPECT_FALSE(AlignToMap(obs, SE2(), truth.translation(), 5.0, index, {}, &report).has_value());
+  EXPECT_EQ(report.outcome, MapAlignmentReport::Outcome::kTooFewObservations);
+  EXPECT_EQ(report.observations, 4);
+  EXPECT_FALSE(AlignToMap({}, SE2(), truth.translation(), 5.0, index, {}, &report).has_value());
+  EXPECT_STREQ(MapAlignmentOutcomeName(report.outcome), "too_few_observations");
+}
+
+TEST(MapAlignment, ReportsWhyItDidOrDidNotTake) {
+  const MapIndex index(ScatteredMap(2, 400));
+  const SE2 truth(10.0, -20.0, 0.4);
+  const auto obs = Observe(index.landmarks(), truth, 2, 5);
+  MapAlignmentReport report;
+  ASSERT_TRUE(AlignToMap(obs, SE2(), truth.translation(), 5.0, index, {}, &report).has_value());
+  EXPECT_EQ(report.outcome, MapAlignmentReport::Outcome::kAligned);
+  EXPECT_GE(report.inliers, 6);
+  // Clutter only: nothing in the map matches.
+  std::vector<AlignmentObservation> clutter;
+  for (int i = 0; i < 12; ++i) {
+    AlignmentObservation o;
+    o.p_in_odom = Eigen::Vector2d(1.0 + 0.5 * i, 0.3 * i);
+    o.classes = {LandmarkClass::kCorner};  // The map holds no corners.
+    clutter.push_back(o);
+  }
+  EXPECT_FALSE(AlignToMap(clutter, SE2(), truth.translation(), 5.0, index, {}, &report).has_value());
+  EXPECT_EQ(report.outcome, MapAlignmentReport::Outcome::kNoPeak);
+}
+
+// Landmarks 30-50 m away (a start in a wide street) align as well as near ones: the vote's
+// heading steps smear them by range x step (0.9 m at 50 m), the refinement recovers it.
+TEST(MapAlignment, AlignsOnFarLandmarks) {
+  const MapIndex index(ScatteredMap(6, 400));
+  const SE2 truth(-5.0, 15.0, -2.0);
+  std::mt19937 rng(6);
+  std::normal_distribution<double> n(0.0, 0.05);
+  std::vector<AlignmentObservation> obs;
+  for (const LocalMapLandmark& m : index.landmarks()) {
+    const Eigen::Vector2d p = truth.Inverse() * m.points_m[0];
+    if (p.norm() < 30.0 || p.norm() > 48.0) continue;
+    AlignmentObservation o;
+    o.p_in_odom = p + Eigen::Vector2d(n(rng), n(rng));
+    o.classes = {m.landmark_class};
+    obs.push_back(o);
+  }
+  ASSERT_GE(obs.size(), 6u);
+  const auto a = AlignToMap(obs, SE2(), truth.translation() + Eigen::Vector2d(1.5, 1.5), 5.0, index);
+  ASSERT_TRUE(a.has_value());
+  EXPECT_LT((a->T_map_odom.translation() - truth.translation()).norm(), 0.15);
+  EXPECT_LT(std::abs(WrapAngle(a->T_map_odom.yaw() - truth.yaw())), 0.005);
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 // window of 4 poses over a 14-pose problem ends where the full batch solution ends, with the
 // same covariance, while dropping the old poses instead loses information.
 
+#include <array>
+#include <memory>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -71,6 +73,7 @@ SlidingWindowOptions Options(int max_poses) {
   o.max_poses = max_poses;
   o.max_iterations = 50;
   o.function_tolerance = 1e-12;
+  o.marginal_drop_min_observations = 0;  // The exact Schur complement.
   // Quadratic losses, so that batch and window minimise the same function.
   o.observation_huber_scale = 1e6;
   o.gnss_cauchy_scale = 1e6;
@@ -121,7 +124,96 @@ TEST_P(MarginalizationTest, SlidingWindowMatchesFullBatch) {
   EXPECT_GT(trace_dropped, 1.5 * trace_window);
 }
 
+// Sparsified marginalisation (observations of well-observed map-anchored landmarks dropped,
+// not marginalised) loses a little information and never invents any: the covariance lies between
+// the exact window's and that of dropping the old poses, and the prior ties fewer blocks.
+TEST_P(MarginalizationTest, DroppedObservationsLoseInformationOnly) {
+  const int n = 14;
+  const Problem p = MakeProblem(GetParam(), n, 0.1);
+  auto run = [&](int drop_min_observations, int* prior_dimension) {
+    SlidingWindowOptions o = Options(4);
+    o.marginal_drop_min_observations = drop_min_observations;
+    SlidingWindowGraph window(o);
+    std::vector<NodeId> nodes;
+    for (int i = 0; i < n; ++i) {
+      AddStep(p, i, &window, &nodes, true);
+      // Map priors (only observations of map-anchored landmarks are ever dropped).
+      for (int k = 0; k < 3; ++k) {
+        if (window.HasLandmark(k) && !window.HasMapPrior(k)) {
+          window.SetMapPrior(k, Segment2{p.landmarks[k], p.landmarks[k]}, 0.5);
+        }
+      }
+      window.Solve();
+      window.MarginalizeOldPoses();
+    }
+    window.Solve();
+    *prior_dimension = window.prior_dimension();
+    return std::make_pair(window.Pose(nodes.back()), *window.PoseCovariance(nodes.back()));
+  };
+  int dim_exact = 0, dim_sparse = 0;
+  const auto [pose_exact, cov_exact] = run(0, &dim_exact);
+  const auto [pose_sparse, cov_sparse] = run(1, &dim_sparse);
+  EXPECT_LT(dim_sparse, dim_exact);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GE(cov_sparse(i, i), 0.999 * cov_exact(i, i)) << i;
+    EXPECT_LT(cov_sparse(i, i), 3.0 * cov_exact(i, i)) << i;
+  }
+  EXPECT_LT((pose_sparse.translation() - pose_exact.translation()).norm(), 0.05);
+}
+
 INSTANTIATE_TEST_SUITE_P(Seeds, MarginalizationTest, ::testing::Values(1u, 2u, 3u));
+
+// LinearizeEliminated (landmarks eliminated one at a time) equals the Schur complement of the
+// whole system onto the poses.
+TEST(Marginalize, EliminatedLandmarksMatchDenseSchurComplement) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::vector<std::array<double, 3>> poses(5);
+  std::vector<std::array<double, 2>> landmarks(7);
+  for (int i = 0; i < 5; ++i) poses[i] = {1.0 * i + 0.1 * n01(rng), 0.2 * n01(rng), 0.1 * i};
+  for (auto& l : landmarks) l = {3.0 * n01(rng), 3.0 * n01(rng)};
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+  std::vector<ResidualTerm> terms;
+  std::unordered_map<double*, BlockLayout> layouts;
+  for (auto& x : poses) layouts[x.data()] = BlockLayout{3, 2};
+  for (auto& l : landmarks) layouts[l.data()] = BlockLayout{2, -1};
+  for (int i = 0; i + 1 < 5; ++i) {
+    costs.emplace_back(RelativePoseError::Create(SE2(1.0, 0.0, 0.1), Eigen::Matrix3d::Identity() * 10.0));
+    terms.push_back({costs.back().get(), nullptr, {poses[i].data(), poses[i + 1].data()}});
+  }
+  for (int i = 0; i < 5; ++i) {
+    for (int k = 0; k < 7; ++k) {
+      if ((i + k) % 3 == 0) continue;
+      const Eigen::Vector2d z(n01(rng), n01(rng));
+      costs.emplace_back(PointObservationError::Create(z, Eigen::Matrix2d::Identity() * 5.0));
+      terms.push_back({costs.back().get(), nullptr, {poses[i].data(), landmarks[k].data()}});
+    }
+  }
+  costs.emplace_back(MapPointError::Create(Eigen::Vector2d(1.0, 1.0), 0.2));
+  terms.push_back({costs.back().get(), nullptr, {landmarks[0].data()}});
+  std::vector<double*> kept, all;
+  for (auto& l : landmarks) all.push_back(l.data());
+  for (auto& x : poses) {
+    kept.push_back(x.data());
+    all.push_back(x.data());
+  }
+  const auto reduced = LinearizeEliminated(terms, kept, layouts, 0.0);
+  ASSERT_TRUE(reduced.has_value());
+  const LinearSystem full = Linearize(terms, all, layouts);
+  const int m = 14, n = 15;
+  const Eigen::MatrixXd H_mm = full.H.topLeftCorner(m, m);
+  const Eigen::MatrixXd H_km = full.H.bottomLeftCorner(n, m);
+  const Eigen::MatrixXd H_star = full.H.bottomRightCorner(n, n) - H_km * H_mm.inverse() * H_km.transpose();
+  const Eigen::VectorXd g_star = full.g.tail(n) - H_km * H_mm.inverse() * full.g.head(m);
+  EXPECT_LT((reduced->H - H_star).norm(), 1e-8 * H_star.norm());
+  EXPECT_LT((reduced->g - g_star).norm(), 1e-8 * std::max(1.0, g_star.norm()));
+
+  // A term on two eliminated blocks cannot be eliminated block by block.
+  costs.emplace_back(RelativePoseError::Create(SE2(), Eigen::Matrix3d::Identity()));
+  std::vector<ResidualTerm> coupled = terms;
+  coupled.push_back({costs.back().get(), nullptr, {poses[0].data(), poses[1].data()}});
+  EXPECT_FALSE(LinearizeEliminated(coupled, {poses[2].data()}, layouts).has_value());
+}
 
 // r1 = x - (1, 2) and r2 = 2 x - y + c on 2D points: H = [5 -2; -2 1] (per axis), so the
 // marginal information on y is 1 - 4/5 = 0.2, and its mean is y = 2 x + c with x = (1, 2).
