@@ -450,7 +450,9 @@ class Merger {
       }
       RL_RETURN_IF_ERROR(FillAddition(cls, members, &change));
       const LatLon at{change.after().geometry_wgs84(0).lat_deg(), change.after().geometry_wgs84(0).lon_deg()};
-      RL_ASSIGN_OR_RETURN(const std::optional<Landmark> moved, MissedLandmarkNear(cls, at));
+      std::set<std::string> cluster_drives;
+      for (const ObsRow* m : members) cluster_drives.insert(m->drive_id);
+      RL_ASSIGN_OR_RETURN(const std::optional<Landmark> moved, MissedLandmarkNear(cls, at, cluster_drives));
       if (moved && drives >= o_.min_move_drives) {
         RL_RETURN_IF_ERROR(ProposeMoveTo(*moved, members, seqs, ids));
         continue;
@@ -478,7 +480,8 @@ class Merger {
   // The nearest active point landmark of class `cls` within moved_search_radius_m of `p` that
   // drives missed since it was last seen and that has no pending geometry change: where a new
   // cluster stands next to it, it was moved (MergeOptions::moved_search_radius_m).
-  StatusOr<std::optional<Landmark>> MissedLandmarkNear(LandmarkClass cls, const LatLon& p) {
+  StatusOr<std::optional<Landmark>> MissedLandmarkNear(LandmarkClass cls, const LatLon& p,
+                                                       const std::set<std::string>& cluster_drives) {
     const double r = o_.moved_search_radius_m;
     if (!(r > 0.0)) return std::optional<Landmark>();
     const LocalEnFrame frame(p);
@@ -507,7 +510,25 @@ class Merger {
       RL_ASSIGN_OR_RETURN(const bool row, s->Step());
       const int64_t drives = row ? s->Int(0) : 0;
       s->Reset();
-      if (drives < o_.min_moved_negative_drives) continue;
+      if (drives < o_.min_moved_negative_drives) {
+        // Or: none of the drives that saw the cluster associated it (a landmark moved by about
+        // a metre is "seen" through the detections at its new place, so it gets no misses).
+        // Not for corners: building outlines have vertices closer than the search radius, and a
+        // missing vertex next to an unassociated one is no move.
+        if (cls == LandmarkClass::kCorner) continue;
+        RL_ASSIGN_OR_RETURN(Statement * a, c_->Prepare(
+            "SELECT DISTINCT b.drive_id FROM fleet_observations o JOIN observation_batches b "
+            "ON b.rowid = o.batch_seq WHERE o.landmark_id = ?1"));
+        a->Bind(1, l.id.value());
+        bool associated = false;
+        while (true) {
+          RL_ASSIGN_OR_RETURN(const bool r, a->Step());
+          if (!r) break;
+          associated = associated || cluster_drives.count(std::string(a->Text(0))) > 0;
+        }
+        a->Reset();
+        if (associated) continue;
+      }
       best = l;
       best_m = d;
     }

@@ -32,7 +32,8 @@ struct MergeOptions {
   double existing_landmark_radius_m = 1.0;
   // A new-landmark cluster within this radius of an active landmark of its class that drives
   // missed where the map has it (negative evidence from at least min_moved_negative_drives
-  // drives since it was last seen) is that landmark moved: a move is proposed instead of an add
+  // drives since it was last seen; poles and trees also when none of the cluster's drives
+  // associated it) is that landmark moved: a move is proposed instead of an add
   // (and a pending retirement of it withdrawn); such a cluster needs min_move_drives drives, not
   // min_candidate_drives. 0: off. Larger: a truly new landmark next to a vanished one is taken for
   // a move of it.

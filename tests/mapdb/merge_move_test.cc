@@ -86,6 +86,15 @@ TEST_F(MergeMoveTest, CandidatesNextToAMissedLandmarkMoveIt) {
   EXPECT_TRUE(Pending().empty());
 }
 
+TEST_F(MergeMoveTest, CandidatesNextToALandmarkTheirDrivesDidNotAssociateMoveIt) {
+  // Moved by about a metre: the vehicles count the detections at the new place as seeing it, so
+  // they send no misses; but they never associate it either.
+  ThreeDrives(0, /*missed=*/false);
+  const auto pending = Pending();
+  ASSERT_EQ(pending.size(), 1u);
+  EXPECT_EQ(pending[0].kind(), proto::v1::CHANGE_KIND_MOVE);
+}
+
 TEST_F(MergeMoveTest, TwoDrivesSufficeForAMoveButNotForAnAddition) {
   const LatLon moved_to = Offset(kCentre, 2.0, 0.0), elsewhere = Offset(kCentre, 15.0, 0.0);
   for (int d = 0; d < 2; ++d) {
@@ -102,7 +111,14 @@ TEST_F(MergeMoveTest, TwoDrivesSufficeForAMoveButNotForAnAddition) {
   EXPECT_EQ(Pending()[0].kind(), proto::v1::CHANGE_KIND_MOVE);
 }
 
-TEST_F(MergeMoveTest, CandidatesNextToALandmarkNobodyMissedAreAnAddition) {
+TEST_F(MergeMoveTest, CandidatesNextToALandmarkTheirDrivesAssociatedAreAnAddition) {
+  // The drives that report the candidates 2 m east of tree 1 also associate tree 1 at its place.
+  for (int d = 0; d < 3; ++d) {
+    auto b = MakeBatch("a" + std::to_string(d), "drive-" + std::to_string(d), "car-" + std::to_string(d),
+                       3600.0 * d);
+    testing::AddAssociated(&b, map_.ids[1], Offset(kCentre, 30.0, 0.0), 0.1, kT0 + 3600.0 * d);
+    ASSERT_TRUE(map_.fleet->Ingest(b, "car", kT0).ok());
+  }
   ThreeDrives(1, /*missed=*/false);
   const auto pending = Pending();
   ASSERT_EQ(pending.size(), 1u);
