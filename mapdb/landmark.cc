@@ -6,21 +6,32 @@
 namespace rl::mapdb {
 namespace {
 
-// FNV-1a over the bytes of the content fields.
+// FNV-1a over the bytes of the content fields (little-endian hosts: an int64 or a double is
+// hashed as its 8 bytes in memory order, low byte first). The fixed-size fields take the
+// unrolled 8-byte step; the values are those of the plain byte loop (tested against pinned
+// hashes: stored content_hash columns must stay valid).
 class Hasher {
  public:
+  static constexpr uint64_t kPrime = 1099511628211ULL;
   void Bytes(const void* data, size_t n) {
     const auto* p = static_cast<const unsigned char*>(data);
-    for (size_t i = 0; i < n; ++i) {
-      h_ ^= p[i];
-      h_ *= 1099511628211ULL;
+    uint64_t h = h_;
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+      uint64_t w;
+      std::memcpy(&w, p + i, sizeof(w));
+      h = Word(h, w);
     }
+    for (; i < n; ++i) h = (h ^ p[i]) * kPrime;
+    h_ = h;
   }
   void Double(double d) {
     if (d == 0.0) d = 0.0;  // -0 and +0 hash alike.
-    Bytes(&d, sizeof(d));
+    uint64_t w;
+    std::memcpy(&w, &d, sizeof(w));
+    h_ = Word(h_, w);
   }
-  void Int(int64_t v) { Bytes(&v, sizeof(v)); }
+  void Int(int64_t v) { h_ = Word(h_, static_cast<uint64_t>(v)); }
   void String(const std::string& s) {
     Int(static_cast<int64_t>(s.size()));
     Bytes(s.data(), s.size());
@@ -28,8 +39,34 @@ class Hasher {
   uint64_t value() const { return h_; }
 
  private:
+  // Eight FNV-1a byte steps over the bytes of w, low byte first.
+  static uint64_t Word(uint64_t h, uint64_t w) {
+    h = (h ^ (w & 0xff)) * kPrime;
+    h = (h ^ ((w >> 8) & 0xff)) * kPrime;
+    h = (h ^ ((w >> 16) & 0xff)) * kPrime;
+    h = (h ^ ((w >> 24) & 0xff)) * kPrime;
+    h = (h ^ ((w >> 32) & 0xff)) * kPrime;
+    h = (h ^ ((w >> 40) & 0xff)) * kPrime;
+    h = (h ^ ((w >> 48) & 0xff)) * kPrime;
+    h = (h ^ (w >> 56)) * kPrime;
+    return h;
+  }
+
   uint64_t h_ = 14695981039346656037ULL;
 };
+
+static_assert(sizeof(double) == sizeof(uint64_t), "the hash layout needs 64-bit doubles");
+static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "Hasher::Word hashes the low byte first");
+
+// "landmark '<source id>'": built only for an error message.
+std::string Where(const Landmark& landmark) {
+  return "landmark '" + landmark.provenance.source_id + "'";
+}
+
+bool LatLonValid(const LatLon& p) {
+  return std::isfinite(p.lat_deg) && std::isfinite(p.lon_deg) && std::abs(p.lat_deg) <= 90.0 &&
+         std::abs(p.lon_deg) <= 180.0;
+}
 
 }  // namespace
 
@@ -50,25 +87,27 @@ const char* LandmarkSourceName(LandmarkSource s) {
   return "unknown";
 }
 
+// The checks run on every write, so nothing is allocated unless one fails (the message is
+// built then).
 Status ValidateLandmark(const Landmark& landmark) {
   const std::string& sid = landmark.provenance.source_id;
-  const std::string where = "landmark '" + sid + "'";
   if (sid.empty()) return InvalidArgumentError("landmark without provenance.source_id");
   const size_t n = landmark.geometry_wgs84.size();
   if (IsLinearClass(landmark.landmark_class)) {
     if (n < 2) {
-      return InvalidArgumentError(where + ": geometry of class " +
+      return InvalidArgumentError(Where(landmark) + ": geometry of class " +
                                   std::string(LandmarkClassName(landmark.landmark_class)) +
                                   " needs >= 2 vertices, has " + std::to_string(n));
     }
   } else if (n != 1) {
-    return InvalidArgumentError(where + ": geometry of class " +
+    return InvalidArgumentError(Where(landmark) + ": geometry of class " +
                                 std::string(LandmarkClassName(landmark.landmark_class)) +
                                 " needs exactly 1 point, has " + std::to_string(n));
   }
   for (size_t i = 0; i < n; ++i) {
-    RL_RETURN_IF_ERROR(ValidateLatLon(landmark.geometry_wgs84[i])
-                           .WithContext(where + ": geometry vertex " + std::to_string(i)));
+    if (LatLonValid(landmark.geometry_wgs84[i])) continue;
+    return ValidateLatLon(landmark.geometry_wgs84[i])
+        .WithContext(Where(landmark) + ": geometry vertex " + std::to_string(i));
   }
   if (n >= 2) {
     bool distinct = false;
@@ -76,21 +115,21 @@ Status ValidateLandmark(const Landmark& landmark) {
       distinct = landmark.geometry_wgs84[i].lat_deg != landmark.geometry_wgs84[0].lat_deg ||
                  landmark.geometry_wgs84[i].lon_deg != landmark.geometry_wgs84[0].lon_deg;
     }
-    if (!distinct) return InvalidArgumentError(where + ": polyline has no length");
+    if (!distinct) return InvalidArgumentError(Where(landmark) + ": polyline has no length");
   }
   const Eigen::Matrix2d& c = landmark.covariance_en_m2;
-  if (!c.allFinite()) return InvalidArgumentError(where + ": covariance is not finite");
+  if (!c.allFinite()) return InvalidArgumentError(Where(landmark) + ": covariance is not finite");
   if (std::abs(c(0, 1) - c(1, 0)) > 1e-9 * (1.0 + std::abs(c(0, 1)))) {
-    return InvalidArgumentError(where + ": covariance is not symmetric");
+    return InvalidArgumentError(Where(landmark) + ": covariance is not symmetric");
   }
   if (c(0, 0) < 0.0 || c(1, 1) < 0.0 || c(0, 0) * c(1, 1) - c(0, 1) * c(1, 0) < -1e-12) {
-    return InvalidArgumentError(where + ": covariance is not positive semi-definite");
+    return InvalidArgumentError(Where(landmark) + ": covariance is not positive semi-definite");
   }
   if (landmark.evidence.observation_count < 0) {
-    return InvalidArgumentError(where + ": evidence.observation_count is negative");
+    return InvalidArgumentError(Where(landmark) + ": evidence.observation_count is negative");
   }
   if (landmark.properties_json.empty() || landmark.properties_json.front() != '{') {
-    return InvalidArgumentError(where + ": properties_json is not a JSON object");
+    return InvalidArgumentError(Where(landmark) + ": properties_json is not a JSON object");
   }
   return Status::Ok();
 }
