@@ -186,7 +186,8 @@ class GraphLocalizer {
   std::optional<SE2> AlignGnss(Timestamp t, double* sigma_m, double* sigma_yaw) const;
   std::optional<SE2> AlignGnssSince(Timestamp t, Timestamp since, std::optional<double> yaw_hint, double* sigma_m,
                                     double* sigma_yaw) const;
-  std::optional<SE2> AlignToMapNearGnss(Timestamp t);
+  // The pose and its 1-sigma position (m) and heading (rad) uncertainty.
+  std::optional<SE2> AlignToMapNearGnss(Timestamp t, double* sigma_m, double* sigma_yaw_rad);
   std::optional<SE2> AlignIdentified(Timestamp t,
                                      Timestamp since = Timestamp(-std::numeric_limits<double>::infinity())) const;
   NodeId CreateNode(Timestamp t);

@@ -27,8 +27,8 @@ bool GraphLocalizer::TryInitialize(Timestamp t) {
     StartAt(t, *T, Eigen::Vector3d(0.09, 0.09, 0.01).asDiagonal(), "landmark_ids");
     return true;
   }
-  if (auto T = AlignToMapNearGnss(t)) {
-    StartAt(t, *T, Eigen::Vector3d(0.09, 0.09, 0.0009).asDiagonal(), "map");
+  if (auto T = AlignToMapNearGnss(t, &sigma_m, &sigma_yaw)) {
+    StartAt(t, *T, Eigen::Vector3d(sigma_m * sigma_m, sigma_m * sigma_m, sigma_yaw * sigma_yaw).asDiagonal(), "map");
     return true;
   }
   if (!map_ && !options_.expect_gnss) {
@@ -39,7 +39,7 @@ bool GraphLocalizer::TryInitialize(Timestamp t) {
   return false;
 }
 
-std::optional<SE2> GraphLocalizer::AlignToMapNearGnss(Timestamp t) {
+std::optional<SE2> GraphLocalizer::AlignToMapNearGnss(Timestamp t, double* sigma_m, double* sigma_yaw_rad) {
   if (!map_ || !options_.init_from_map || gnss_history_.empty() || !init_batches_fresh_) return std::nullopt;
   init_batches_fresh_ = false;
   const GnssMeasurement& g = gnss_history_.back();
@@ -80,6 +80,12 @@ std::optional<SE2> GraphLocalizer::AlignToMapNearGnss(Timestamp t) {
   ++summary_.init_map_outcomes[MapAlignmentOutcomeName(report.outcome)];
   summary_.init_map_best_inliers = std::max(summary_.init_map_best_inliers, report.inliers);
   if (!a) return std::nullopt;
+  // An alignment on few landmarks with a large residual is weaker than one on many: the start
+  // uncertainty grows with the rms of the inlier pairs (at least 0.3 m, 0.03 rad), so that the
+  // graph is free to move the first poses while the map associations accumulate.
+  const double scale = std::sqrt(static_cast<double>(options_.map_alignment.min_inliers) / std::max(a->inliers, 1));
+  *sigma_m = std::max(0.3, 3.0 * a->rms_m * scale);
+  *sigma_yaw_rad = std::max(0.03, 0.1 * *sigma_m);
   init_batches_.clear();
   return a->T_map_odom * motion_.OdomPoseAt(t);
 }
