@@ -111,22 +111,8 @@ bad = [f["properties"]["id"] for f in json.load(open(sys.argv[2]))["features"]
 if len(prior) != sum(1 for _ in json.load(open(sys.argv[2]))["features"]) or bad:
     sys.exit(f"fleet: the imported map differs from the prior: {len(bad)} landmarks with another sigma, e.g. {bad[:3]}")
 ' "$work/drive1/map.geojson" "$work/imported.geojson" || fail "mapctl import wrote a wrong map"
-vehicle_token="fleet-vehicle-$(od -An -N8 -tx1 /dev/urandom | tr -d ' \n')"
-operator_token="fleet-operator-$(od -An -N8 -tx1 /dev/urandom | tr -d ' \n')"
-printf '%s vehicle fleet-cars\n%s operator fleet-experiment\n' "$vehicle_token" "$operator_token" > "$work/tokens.txt"
-port="$("$py" -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')"
-url="http://127.0.0.1:$port"
-"$bin/mapserver" --db "$db" --listen "127.0.0.1:$port" --tokens "$work/tokens.txt" \
-  --merge-interval-s 0 --log-level warning > "$work/mapserver.log" 2>&1 &
-server_pid=$!
-trap 'kill "$server_pid" 2>/dev/null || true; wait "$server_pid" 2>/dev/null || true' EXIT
-for _ in $(seq 100); do
-  curl -sf "$url/healthz" >/dev/null 2>&1 && break
-  kill -0 "$server_pid" 2>/dev/null || fail "mapserver exited: $(tail -3 "$work/mapserver.log")"
-  sleep 0.1
-done
-curl -sf "$url/healthz" >/dev/null || fail "mapserver did not answer on $url"
-auth=(-H "Authorization: Bearer $operator_token")
+source "$here/mapserver_lib.sh"
+start_mapserver fleet "$db" "$work"
 
 # 3. Drive, merge, approve: each drive localizes against the map the drives before it made.
 : > "$work/approvals.txt"

@@ -57,23 +57,8 @@ rm -f "$db" "$db-wal" "$db-shm"
 
 # 2. mapserver on a free loopback port with a vehicle and an operator token; merging only when
 #    this script runs `mapctl merge` (--merge-interval-s 0), so each pass sees all five drives.
-vehicle_token="mrclam-vehicle-$(od -An -N8 -tx1 /dev/urandom | tr -d ' \n')"
-operator_token="mrclam-operator-$(od -An -N8 -tx1 /dev/urandom | tr -d ' \n')"
-printf '%s vehicle mrclam-robots\n%s operator mrclam-experiment\n' "$vehicle_token" "$operator_token" \
-  > "$work/tokens.txt"
-port="$("$py" -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')"
-url="http://127.0.0.1:$port"
-"$bin/mapserver" --db "$db" --listen "127.0.0.1:$port" --tokens "$work/tokens.txt" \
-  --merge-interval-s 0 --log-level warning > "$work/mapserver.log" 2>&1 &
-server_pid=$!
-trap 'kill "$server_pid" 2>/dev/null || true; wait "$server_pid" 2>/dev/null || true' EXIT
-for _ in $(seq 100); do
-  curl -sf "$url/healthz" >/dev/null 2>&1 && break
-  kill -0 "$server_pid" 2>/dev/null || fail "mapserver exited: $(tail -3 "$work/mapserver.log")"
-  sleep 0.1
-done
-curl -sf "$url/healthz" >/dev/null || fail "mapserver did not answer on $url"
-auth=(-H "Authorization: Bearer $operator_token")
+source "$here/mapserver_lib.sh"
+start_mapserver mrclam "$db" "$work"
 
 for round in $(seq "$rounds"); do
   # 3. The five robots, one after the other, push their observations.

@@ -54,3 +54,7 @@ endif()
 add_library(rl_fleet_test_helpers fleet_harness.cc)
 target_link_libraries(rl_fleet_test_helpers PUBLIC
   rl_test_helpers rl_server rl_server_http rl_mapdb PkgConfig::HTTPLIB)
+
+# Experiment scripts (deploy/experiments/*.sh) run from a test, their summary.json read back.
+add_library(rl_experiment_test_helpers experiment_runner.cc)
+target_link_libraries(rl_experiment_test_helpers PUBLIC rl_test_helpers rl_common)

@@ -21,13 +21,13 @@ if(TARGET rl_client AND TARGET rl_mapdb)
   # The MRCLAM fleet experiment (deploy/experiments/mrclam_merge.sh) on the real drives.
   rl_add_test(app_mrclam_merge_test
     SOURCES mrclam_merge_test.cc
-    LIBS rl_test_helpers rl_common)
+    LIBS rl_experiment_test_helpers)
   add_dependencies(app_mrclam_merge_test localizer mapserver mapctl)
 endif()
 if(TARGET rl_test_helpers)
   # The fleet experiment on simulated drives (deploy/experiments/fleet.sh), short version.
   rl_add_test(app_fleet_experiment_test
     SOURCES fleet_experiment_test.cc
-    LIBS rl_test_helpers rl_common)
+    LIBS rl_experiment_test_helpers)
   add_dependencies(app_fleet_experiment_test localizer mapserver mapctl drivesim)
 endif()
