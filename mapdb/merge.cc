@@ -485,13 +485,7 @@ class Merger {
     const double r = o_.moved_search_radius_m;
     if (!(r > 0.0)) return std::optional<Landmark>();
     const LocalEnFrame frame(p);
-    const LatLon lo = frame.ToLatLon(Eigen::Vector2d(-r, -r));
-    const LatLon hi = frame.ToLatLon(Eigen::Vector2d(r, r));
-    LandmarkQuery q;
-    q.bbox = GeoBox{lo.lon_deg, lo.lat_deg, hi.lon_deg, hi.lat_deg};
-    q.classes = {cls};
-    q.max_results = 64;
-    RL_ASSIGN_OR_RETURN(const LandmarkList list, map_.QueryLandmarks(q));
+    RL_ASSIGN_OR_RETURN(const LandmarkList list, QueryAround(cls, frame, r));
     std::optional<Landmark> best;
     double best_m = r;
     for (const Landmark& l : list.landmarks) {
@@ -654,15 +648,21 @@ class Merger {
     return Status::Ok();
   }
 
-  StatusOr<bool> NearActiveLandmark(LandmarkClass cls, const LatLon& p, const LocalEnFrame& frame) {
-    const double r = o_.existing_landmark_radius_m;
-    const LatLon lo = frame.ToLatLon(Eigen::Vector2d(-r, -r));
-    const LatLon hi = frame.ToLatLon(Eigen::Vector2d(r, r));
+  // The landmarks of class `cls` in the box of half-width `r_m` around the frame's origin (at most
+  // 64; callers test the exact distance).
+  StatusOr<LandmarkList> QueryAround(LandmarkClass cls, const LocalEnFrame& frame, double r_m) {
+    const LatLon lo = frame.ToLatLon(Eigen::Vector2d(-r_m, -r_m));
+    const LatLon hi = frame.ToLatLon(Eigen::Vector2d(r_m, r_m));
     LandmarkQuery q;
     q.bbox = GeoBox{lo.lon_deg, lo.lat_deg, hi.lon_deg, hi.lat_deg};
     q.classes = {cls};
     q.max_results = 64;
-    RL_ASSIGN_OR_RETURN(const LandmarkList list, map_.QueryLandmarks(q));
+    return map_.QueryLandmarks(q);
+  }
+
+  StatusOr<bool> NearActiveLandmark(LandmarkClass cls, const LatLon& p, const LocalEnFrame& frame) {
+    const double r = o_.existing_landmark_radius_m;
+    RL_ASSIGN_OR_RETURN(const LandmarkList list, QueryAround(cls, frame, r));
     const Eigen::Vector2d origin = frame.ToEn(p);
     for (const Landmark& l : list.landmarks) {
       if (l.geometry_wgs84.size() == 1) {

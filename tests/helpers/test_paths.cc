@@ -1,5 +1,6 @@
 #include "tests/helpers/test_paths.h"
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <mutex>
@@ -46,6 +47,17 @@ std::string MakeTempDir(const std::string& prefix) {
   if (made == nullptr) std::abort();
   TempDirs().push_back(made);
   return made;
+}
+
+std::string CommandOutput(const std::string& command) {
+  std::string out;
+  FILE* p = popen(command.c_str(), "r");
+  if (p == nullptr) return out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
+  pclose(p);
+  return out;
 }
 
 }  // namespace rl::testing

@@ -12,6 +12,8 @@ std::string BinaryDir();
 std::string SharedDataDir();
 // A fresh, empty temporary folder, removed when the process exits.
 std::string MakeTempDir(const std::string& prefix = "rl_test");
+// What a shell command writes to stdout (empty if it cannot be started).
+std::string CommandOutput(const std::string& command);
 
 }  // namespace rl::testing
 

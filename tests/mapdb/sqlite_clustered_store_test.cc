@@ -23,22 +23,13 @@
 namespace rl::mapdb {
 namespace {
 
+using ::rl::testing::CommandOutput;
 using ::rl::testing::kHamburgLat;
 using ::rl::testing::kHamburgLon;
 using ::rl::testing::MakeLine;
 using ::rl::testing::MakePoint;
 using ::rl::testing::MakeTempStore;
 
-std::string RunCommand(const std::string& cmd) {
-  std::string out;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
-  pclose(p);
-  return out;
-}
 
 // Every landmark of the store (ids 1..max), all states.
 std::vector<Landmark> AllLandmarks(const MapStore& store) {
@@ -149,7 +140,7 @@ TEST(ClusteredStore, RowsAreKeyedByTileAndTheRtreeHoldsPolylinesLeavingTheirTile
   batch.upserts.push_back(MakeLine("s", LandmarkClass::kFence,
                                    {LatLon{mid_lat, mid_lon}, LatLon{mid_lat + 0.0001, mid_lon}}));
   const EditResult r = store->Apply(batch).value();
-  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT id FROM landmark_rtree'"),
+  EXPECT_EQ(CommandOutput("sqlite3 " + path + " 'SELECT id FROM landmark_rtree'"),
             std::to_string(r.upsert_ids[1].value()) + "\n");
   // Both are found by box queries: "s" through its tile, "w" through the R*Tree from the
   // neighbouring tile's side too.
@@ -171,12 +162,12 @@ TEST(ClusteredStore, RowsAreKeyedByTileAndTheRtreeHoldsPolylinesLeavingTheirTile
                                        LatLon{kHamburgLat, kHamburgLon}}));
   w_inside.upserts[0].geometry_wgs84[1].lat_deg += 1e-6;
   ASSERT_TRUE(store->Apply(w_inside).ok());
-  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT count(*) FROM landmark_rtree'"), "0\n");
-  const std::string schema = RunCommand("sqlite3 " + path + " '.schema landmarks'");
+  EXPECT_EQ(CommandOutput("sqlite3 " + path + " 'SELECT count(*) FROM landmark_rtree'"), "0\n");
+  const std::string schema = CommandOutput("sqlite3 " + path + " '.schema landmarks'");
   EXPECT_NE(schema.find("PRIMARY KEY (master_tile, id)"), std::string::npos) << schema;
   EXPECT_NE(schema.find("WITHOUT ROWID"), std::string::npos) << schema;
   // The tile read is one range of the primary key, no index and no sort.
-  const std::string plan = RunCommand(
+  const std::string plan = CommandOutput(
       "sqlite3 " + path + " 'EXPLAIN QUERY PLAN SELECT id FROM landmarks WHERE master_tile = 5 "
       "AND state = 0 ORDER BY id'");
   EXPECT_NE(plan.find("USING PRIMARY KEY (master_tile=?)"), std::string::npos) << plan;
@@ -189,7 +180,7 @@ TEST(ClusteredStore, RowsAreKeyedByTileAndTheRtreeHoldsPolylinesLeavingTheirTile
   to_point.upserts[0].geometry_wgs84 = {LatLon{kHamburgLat, kHamburgLon}};
   to_point.upserts[0].landmark_class = LandmarkClass::kTree;
   ASSERT_TRUE(store->Apply(to_point).ok());
-  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT count(*) FROM landmark_rtree'"), "0\n");
+  EXPECT_EQ(CommandOutput("sqlite3 " + path + " 'SELECT count(*) FROM landmark_rtree'"), "0\n");
   LandmarkQuery q;
   q.bbox = GeoBox{kHamburgLon - 0.0001, kHamburgLat - 0.0001, kHamburgLon + 0.0001,
                   kHamburgLat + 0.0001};
@@ -201,7 +192,7 @@ TEST(ClusteredStore, RowsAreKeyedByTileAndTheRtreeHoldsPolylinesLeavingTheirTile
   ASSERT_TRUE(store->Apply(move).ok());
   const Landmark moved = store->GetLandmark(r.upsert_ids[1]).value();
   EXPECT_EQ(moved.master_tile, store->tiling().TileFor(far).value());
-  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT master_tile FROM landmarks WHERE id = " +
+  EXPECT_EQ(CommandOutput("sqlite3 " + path + " 'SELECT master_tile FROM landmarks WHERE id = " +
                        std::to_string(moved.id.value()) + "'"),
             std::to_string(moved.master_tile.value()) + "\n");
   EXPECT_EQ(store->QueryLandmarks(q).value().landmarks.size(), 1u);
@@ -234,10 +225,10 @@ TEST(ClusteredStore, NewFilesTakeThePageSizeAndBadMemoryOptionsAreRefused) {
   MapStoreOptions options;
   options.page_size_bytes = 16384;
   MakeTempStore(&path, options).reset();
-  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'PRAGMA page_size'"), "16384\n");
+  EXPECT_EQ(CommandOutput("sqlite3 " + path + " 'PRAGMA page_size'"), "16384\n");
   options.page_size_bytes = 4096;  // An existing file keeps its page size.
   EXPECT_TRUE(OpenMapStore(path, options).ok());
-  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'PRAGMA page_size'"), "16384\n");
+  EXPECT_EQ(CommandOutput("sqlite3 " + path + " 'PRAGMA page_size'"), "16384\n");
   MapStoreOptions bad;
   bad.page_size_bytes = 5000;
   EXPECT_EQ(OpenMapStore(path, bad).status().code(), Status::Code::kInvalidArgument);
@@ -338,9 +329,9 @@ TEST(ClusteredStore, MigratesAVersion3FileKeepingTilesChangesAndQueries) {
 
   const std::string path3 = testing::MakeTempDir("rl_mapdb_v3") + "/v3.sqlite";
   WriteVersion3Copy(path4, path3);
-  ASSERT_EQ(RunCommand("sqlite3 " + path3 + " 'SELECT count(*) FROM landmark_rtree'"),
+  ASSERT_EQ(CommandOutput("sqlite3 " + path3 + " 'SELECT count(*) FROM landmark_rtree'"),
             std::to_string(all_ids.size()) + "\n");
-  ASSERT_EQ(RunCommand("sqlite3 " + path3 + " 'SELECT max(version) FROM schema_version'"), "3\n");
+  ASSERT_EQ(CommandOutput("sqlite3 " + path3 + " 'SELECT max(version) FROM schema_version'"), "3\n");
 
   auto upgraded = OpenMapStore(path3).value();
   EXPECT_EQ(upgraded->SchemaVersion(), sqlite::LatestSchemaVersion());
@@ -356,7 +347,7 @@ TEST(ClusteredStore, MigratesAVersion3FileKeepingTilesChangesAndQueries) {
   }
   EXPECT_EQ(Ids(upgraded->QueryLandmarks(everything).value()), all_ids);
   // Migration 4 keeps the polylines in the R*Tree, migration 5 leaves them there.
-  EXPECT_EQ(RunCommand("sqlite3 " + path3 + " 'SELECT count(*) FROM landmark_rtree'"),
+  EXPECT_EQ(CommandOutput("sqlite3 " + path3 + " 'SELECT count(*) FROM landmark_rtree'"),
             std::to_string(num_lines) + "\n");
   // Writing goes on: new ids after the highest, an edit of an old landmark is a modify.
   EditBatch more;
@@ -365,8 +356,8 @@ TEST(ClusteredStore, MigratesAVersion3FileKeepingTilesChangesAndQueries) {
   EXPECT_EQ(r.upsert_ids[0].value(), all.back().id.value() + 1);
   EXPECT_EQ(r.revision.value(), head.value() + 1);
   upgraded.reset();
-  EXPECT_EQ(RunCommand("sqlite3 " + path3 + " 'PRAGMA integrity_check'"), "ok\n");
-  EXPECT_EQ(RunCommand("sqlite3 " + path3 + " 'SELECT group_concat(version) FROM schema_version'"),
+  EXPECT_EQ(CommandOutput("sqlite3 " + path3 + " 'PRAGMA integrity_check'"), "ok\n");
+  EXPECT_EQ(CommandOutput("sqlite3 " + path3 + " 'SELECT group_concat(version) FROM schema_version'"),
             "1,2,3,4,5\n");
 }
 
@@ -449,14 +440,14 @@ TEST(ClusteredStore, MigratesAVersion4FileKeepingTilesChangesHistoryAndQueries) 
   };
   std::vector<std::string> histories;
   for (size_t i = 0; i < all_ids.size(); i += 7) histories.push_back(history_text(*store, all_ids[i]));
-  const std::string change_log = RunCommand(
+  const std::string change_log = CommandOutput(
       "sqlite3 " + path5 + " 'SELECT * FROM change_log ORDER BY landmark_id, revision' | md5sum");
-  ASSERT_NE(RunCommand("sqlite3 " + path5 + " 'SELECT count(*) FROM tile_bulk_adds'"), "0\n");
+  ASSERT_NE(CommandOutput("sqlite3 " + path5 + " 'SELECT count(*) FROM tile_bulk_adds'"), "0\n");
   store.reset();
 
   const std::string path4 = testing::MakeTempDir("rl_mapdb_v4") + "/v4.sqlite";
   WriteVersion4Copy(path5, path4);
-  ASSERT_EQ(RunCommand("sqlite3 " + path4 + " 'SELECT max(version) FROM schema_version'"), "4\n");
+  ASSERT_EQ(CommandOutput("sqlite3 " + path4 + " 'SELECT max(version) FROM schema_version'"), "4\n");
   auto upgraded = OpenMapStore(path4).value();
   EXPECT_EQ(upgraded->SchemaVersion(), 5);
   EXPECT_EQ(upgraded->GetRevision().value(), head);
@@ -474,7 +465,7 @@ TEST(ClusteredStore, MigratesAVersion4FileKeepingTilesChangesHistoryAndQueries) 
     EXPECT_EQ(history_text(*upgraded, all_ids[i]), histories[j]) << "landmark " << all_ids[i];
   }
   // The change_log view of the migrated file has the rows of the bulk-logged one.
-  EXPECT_EQ(RunCommand("sqlite3 " + path4 +
+  EXPECT_EQ(CommandOutput("sqlite3 " + path4 +
                        " 'SELECT * FROM change_log ORDER BY landmark_id, revision' | md5sum"),
             change_log);
   // Writing goes on, and a box query still finds every polyline (the R*Tree of version 4 holds
@@ -486,8 +477,8 @@ TEST(ClusteredStore, MigratesAVersion4FileKeepingTilesChangesHistoryAndQueries) 
   ASSERT_TRUE(upgraded->Apply(more).ok());
   EXPECT_EQ(Ids(upgraded->QueryLandmarks(everything).value()).size(), all_ids.size() + 1);
   upgraded.reset();
-  EXPECT_EQ(RunCommand("sqlite3 " + path4 + " 'PRAGMA integrity_check'"), "ok\n");
-  EXPECT_EQ(RunCommand("sqlite3 " + path4 + " 'SELECT group_concat(version) FROM schema_version'"),
+  EXPECT_EQ(CommandOutput("sqlite3 " + path4 + " 'PRAGMA integrity_check'"), "ok\n");
+  EXPECT_EQ(CommandOutput("sqlite3 " + path4 + " 'SELECT group_concat(version) FROM schema_version'"),
             "1,2,3,4,5\n");
 }
 

@@ -19,6 +19,7 @@
 namespace rl::mapdb {
 namespace {
 
+using ::rl::testing::CommandOutput;
 using ::rl::testing::kHamburgLat;
 using ::rl::testing::kHamburgLon;
 using ::rl::testing::MakeLine;
@@ -32,16 +33,6 @@ std::string ReadFile(const std::string& path) {
   return ss.str();
 }
 
-std::string RunCommand(const std::string& cmd) {
-  std::string out;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
-  pclose(p);
-  return out;
-}
 
 TEST(SqliteMapStore, MigratesAnEmptyFileToTheLatestSchema) {
   std::string path;
@@ -58,10 +49,10 @@ TEST(SqliteMapStore, MigratesAnEmptyFileToTheLatestSchema) {
   for (const sqlite::Migration& m : sqlite::Migrations()) {
     all_versions += (all_versions.empty() ? "" : ",") + std::to_string(m.version);
   }
-  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT group_concat(version) FROM schema_version'"),
+  EXPECT_EQ(CommandOutput("sqlite3 " + path + " 'SELECT group_concat(version) FROM schema_version'"),
             all_versions + "\n");
-  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'PRAGMA journal_mode'"), "wal\n");
-  EXPECT_NE(RunCommand("sqlite3 " + path + " .schema").find("USING rtree"), std::string::npos);
+  EXPECT_EQ(CommandOutput("sqlite3 " + path + " 'PRAGMA journal_mode'"), "wal\n");
+  EXPECT_NE(CommandOutput("sqlite3 " + path + " .schema").find("USING rtree"), std::string::npos);
   // Reopening migrates nothing and keeps the level even when another one is asked for.
   MapStoreOptions other;
   other.tile_level = 14;
@@ -72,7 +63,7 @@ TEST(SqliteMapStore, MigratesAnEmptyFileToTheLatestSchema) {
 TEST(SqliteMapStore, RefusesANewerSchemaAndAMissingFileWhenReadOnly) {
   std::string path;
   MakeTempStore(&path).reset();
-  ASSERT_EQ(RunCommand("sqlite3 " + path +
+  ASSERT_EQ(CommandOutput("sqlite3 " + path +
                        " \"INSERT INTO schema_version VALUES (99, 0, 'future')\" && echo ok"),
             "ok\n");
   const auto newer = OpenMapStore(path);
@@ -173,7 +164,7 @@ TEST(SqliteMapStore, BulkLoadIntoAnEmptyStoreMatchesTheOrdinaryWritePath) {
   auto bulk = MakeTempStore(&bulk_path);
   auto small = MakeTempStore(&small_path);
   auto indexes = [&](const std::string& path) {
-    return RunCommand("sqlite3 " + path + " \"SELECT name, sql FROM sqlite_master WHERE"
+    return CommandOutput("sqlite3 " + path + " \"SELECT name, sql FROM sqlite_master WHERE"
                       " type = 'index' ORDER BY name\"");
   };
   const std::string fresh_indexes = indexes(bulk_path);
@@ -199,7 +190,7 @@ TEST(SqliteMapStore, BulkLoadIntoAnEmptyStoreMatchesTheOrdinaryWritePath) {
   EXPECT_EQ(bulk->GetMapInfo().value().landmark_count, small->GetMapInfo().value().landmark_count);
   EXPECT_EQ(bulk->GetMapInfo().value().tile_count, small->GetMapInfo().value().tile_count);
   EXPECT_EQ(indexes(small_path), fresh_indexes);
-  EXPECT_EQ(RunCommand("sqlite3 " + bulk_path + " 'PRAGMA integrity_check'"), "ok\n");
+  EXPECT_EQ(CommandOutput("sqlite3 " + bulk_path + " 'PRAGMA integrity_check'"), "ok\n");
 
   // Every landmark reads back as written (its content hash covers class, geometry, covariance,
   // provenance, evidence, state and properties), like the ordinary path's.
@@ -469,7 +460,7 @@ TEST(SqliteMapStore, MigratesAVersion1FileToTheLatestVersion) {
     batch.upserts.push_back(MakePoint("keep", LandmarkClass::kPole, kHamburgLat, kHamburgLon));
     ASSERT_TRUE(store->Apply(batch).ok());
   }
-  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT count(*) FROM change_proposals'"), "0\n");
+  EXPECT_EQ(CommandOutput("sqlite3 " + path + " 'SELECT count(*) FROM change_proposals'"), "0\n");
   EXPECT_TRUE(OpenMapStore(path, ro).value()->GetLandmarkBySourceId("keep").ok());
 }
 
@@ -522,7 +513,7 @@ TEST(SqliteMapStore, QueryAgreesWithTheSqlite3Tool) {
   const Tile tile = store->GetTile(t).value();
   std::string ours;
   for (const Landmark& l : tile.landmarks) ours += std::to_string(l.id.value()) + "\n";
-  const std::string theirs = RunCommand(
+  const std::string theirs = CommandOutput(
       "sqlite3 " + path + " 'SELECT id FROM landmarks WHERE master_tile = " +
       std::to_string(t.value()) + " AND state = 0 ORDER BY id'");
   EXPECT_EQ(ours, theirs);
@@ -543,11 +534,11 @@ TEST(SqliteMapStore, QueryAgreesWithTheSqlite3Tool) {
                 "SELECT count(*) FROM landmark_rtree WHERE max_lon >= %.9f AND min_lon <= %.9f "
                 "AND max_lat >= %.9f AND min_lat <= %.9f",
                 q.bbox.min_lon_deg, q.bbox.max_lon_deg, q.bbox.min_lat_deg, q.bbox.max_lat_deg);
-  const int tool_count = std::atoi(RunCommand("sqlite3 " + path + " '" + sql + "'").c_str());
+  const int tool_count = std::atoi(CommandOutput("sqlite3 " + path + " '" + sql + "'").c_str());
   EXPECT_NEAR(ours_in_rtree, tool_count, 1);
   EXPECT_GT(tool_count, 10);
   EXPECT_GT(static_cast<int>(list.landmarks.size()), tool_count);  // Walls inside one tile too.
-  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT count(*) FROM landmark_rtree'"),
+  EXPECT_EQ(CommandOutput("sqlite3 " + path + " 'SELECT count(*) FROM landmark_rtree'"),
             std::to_string(walls_leaving_their_tile) + "\n");
 }
 

@@ -12,10 +12,12 @@
 #include "mapdb/map_store.h"
 #include "mapdb/sqlite_map_store.h"
 #include "tests/helpers/mapdb_fixtures.h"
+#include "tests/helpers/test_paths.h"
 
 namespace rl::mapdb {
 namespace {
 
+using ::rl::testing::CommandOutput;
 using ::rl::testing::kHamburgLat;
 using ::rl::testing::kHamburgLon;
 using ::rl::testing::MakeLine;
@@ -41,16 +43,6 @@ Tile EmptyTile(TileId id) {
   return t;
 }
 
-std::string RunCommand(const std::string& cmd) {
-  std::string out;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
-  pclose(p);
-  return out;
-}
 
 // Snapshots of every tile that exists, at every revision.
 using Snapshots = std::map<int64_t, std::map<TileId, Tile>>;
@@ -146,9 +138,9 @@ TEST_P(TileChangesProperty, HoldsAfterABulkLoad) {
   const EditResult first = store->Apply(bulk).value();
   ASSERT_EQ(first.added, static_cast<int64_t>(n));
   // Logged per tile, not per landmark: only the proposed ones have their own rows.
-  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT count(*) FROM landmark_changes'"),
+  EXPECT_EQ(CommandOutput("sqlite3 " + path + " 'SELECT count(*) FROM landmark_changes'"),
             std::to_string(proposed) + "\n");
-  EXPECT_EQ(RunCommand("sqlite3 " + path + " 'SELECT count(*) FROM change_log WHERE revision = 1'"),
+  EXPECT_EQ(CommandOutput("sqlite3 " + path + " 'SELECT count(*) FROM change_log WHERE revision = 1'"),
             std::to_string(n) + "\n");
   std::vector<LandmarkId> ids = first.upsert_ids;
   Snapshots snapshots;
