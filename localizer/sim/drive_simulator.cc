@@ -41,6 +41,12 @@ Status DriveOptions::Validate() const {
   RL_RETURN_IF_ERROR(motion.Validate());
   RL_RETURN_IF_ERROR(radar.Validate());
   RL_RETURN_IF_ERROR(map_errors.Validate());
+  if (!(route_area_radius_m >= 0.0 && std::isfinite(route_area_radius_m))) {
+    return InvalidArgumentError("--route-area-m must be >= 0 m (0: the whole road network)");
+  }
+  if (route_area_center_m && !route_area_center_m->allFinite()) {
+    return InvalidArgumentError("--route-center must be finite");
+  }
   return Status::Ok();
 }
 
@@ -97,6 +103,8 @@ StatusOr<SimulatedDrive> SimulateDrive(World world, const VehicleModel& vehicle,
   for (const auto& r : w.roads) v_max = std::max(v_max, r.speed_limit_mps);
   RouteOptions route_options;
   route_options.seed = o.seed;
+  route_options.area_radius_m = o.route_area_radius_m;
+  route_options.area_center_m = o.route_area_center_m;
   route_options.min_length_m = (o.duration_s + 20.0) * v_max + 200.0;
   RL_ASSIGN_OR_RETURN(const std::vector<RoutePoint> route, PlanRoute(w, route_options));
   RL_ASSIGN_OR_RETURN(const Trajectory trajectory, PlanTrajectory(route, o.duration_s + 10.0, o.motion, o.seed));

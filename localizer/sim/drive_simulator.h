@@ -35,6 +35,11 @@ struct DriveOptions {
   std::optional<uint64_t> world_seed;
   uint64_t WorldSeed() const { return world_seed.value_or(seed); }
   double duration_s = 120.0;
+  // The route stays within this radius (m) of route_area_center_m (unset: the middle of the
+  // roads), RouteOptions::area_radius_m; 0: the whole road network. Drives of one world with
+  // different seeds and one area share streets, as a fleet serving one district does.
+  double route_area_radius_m = 0.0;
+  std::optional<Eigen::Vector2d> route_area_center_m;  // World frame m.
   MotionOptions motion;
   TrafficOptions traffic;
   RadarModelOptions radar;

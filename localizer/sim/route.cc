@@ -43,6 +43,36 @@ Graph BuildUndirectedGraph(const World& world) {
   return g;
 }
 
+// The disc of RouteOptions::area_radius_m; contains everything when the radius is 0.
+struct Area {
+  Eigen::Vector2d center_m = Eigen::Vector2d::Zero();
+  double radius_m = 0.0;
+  bool Contains(const Eigen::Vector2d& p_m) const { return radius_m <= 0.0 || (p_m - center_m).norm() <= radius_m; }
+};
+
+Area AreaOf(const World& world, const RouteOptions& options) {
+  Area area;
+  area.radius_m = options.area_radius_m;
+  if (options.area_center_m) {
+    area.center_m = *options.area_center_m;
+    return area;
+  }
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e300), hi = Eigen::Vector2d::Constant(-1e300);
+  for (const Road& r : world.roads) {
+    for (const Eigen::Vector2d& p : r.points_m) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  }
+  if (lo.x() <= hi.x()) area.center_m = 0.5 * (lo + hi);
+  return area;
+}
+
+std::string AreaText(const RouteOptions& options) {
+  if (options.area_radius_m <= 0.0) return "";
+  return " within " + std::to_string(static_cast<int>(std::lround(options.area_radius_m))) + " m of the route area's centre";
+}
+
 // Turns sharper than this are not driven (they are map seams or lanes meeting in a V).
 constexpr double kMaxTurnRad = 1.75;
 
@@ -89,7 +119,12 @@ StatusOr<std::vector<RoutePoint>> WalkUndirected(const World& world, const Route
       if (TurnAngle(g.vertex_m[E.from], g.vertex_m[E.to], g.vertex_m[F.to]) <= kMaxTurnRad) out->push_back(f);
     }
   };
+  // Outside the area: not driven (the pruning below removes what then leads nowhere).
+  const Area area = AreaOf(world, options);
   std::vector<bool> alive(edges.size(), true);
+  for (size_t e = 0; e < edges.size(); ++e) {
+    alive[e] = area.Contains(g.vertex_m[edges[e].from]) && area.Contains(g.vertex_m[edges[e].to]);
+  }
   std::vector<int> succ;
   for (bool changed = true; changed;) {
     changed = false;
@@ -109,7 +144,8 @@ StatusOr<std::vector<RoutePoint>> WalkUndirected(const World& world, const Route
     if (alive[e]) starts.push_back(static_cast<int>(e));
   }
   if (starts.empty()) {
-    return FailedPreconditionError("world '" + world.name + "': the road network has no cycle to drive on");
+    return FailedPreconditionError("world '" + world.name + "': the road network has no cycle to drive on" +
+                                   AreaText(options));
   }
   Rng rng(options.seed, 0x70757465ull);
   int cur = starts[rng.UniformInt(static_cast<int>(starts.size()))];
@@ -192,7 +228,12 @@ StatusOr<std::vector<RoutePoint>> WalkDirected(const World& world, const RouteOp
   }
   // Prune lanelets that lead nowhere, so the walk does not end early; keep all when nothing
   // cyclic remains.
-  std::vector<bool> alive(n, true);
+  const Area area = AreaOf(world, options);
+  std::vector<bool> inside(n, true);
+  for (int a = 0; a < n; ++a) {
+    for (const Eigen::Vector2d& p : world.roads[a].points_m) inside[a] = inside[a] && area.Contains(p);
+  }
+  std::vector<bool> alive = inside;
   for (bool changed = true; changed;) {
     changed = false;
     for (int a = 0; a < n; ++a) {
@@ -206,6 +247,9 @@ StatusOr<std::vector<RoutePoint>> WalkDirected(const World& world, const RouteOp
     }
   }
   bool any = std::find(alive.begin(), alive.end(), true) != alive.end();
+  if (!any && options.area_radius_m > 0.0) {
+    return FailedPreconditionError("world '" + world.name + "' has no drivable cycle" + AreaText(options));
+  }
   if (!any) alive.assign(n, true);
   std::vector<int> starts;
   for (int a = 0; a < n; ++a) {
@@ -253,7 +297,17 @@ StatusOr<std::vector<RoutePoint>> WalkDirected(const World& world, const RouteOp
 
 }  // namespace
 
+Status RouteOptions::Validate() const {
+  if (!(min_length_m > 0.0 && std::isfinite(min_length_m))) return InvalidArgumentError("route length must be positive");
+  if (!(area_radius_m >= 0.0 && std::isfinite(area_radius_m))) {
+    return InvalidArgumentError("route area radius must be >= 0 m (0: the whole road network)");
+  }
+  if (area_center_m && !area_center_m->allFinite()) return InvalidArgumentError("route area centre must be finite");
+  return Status::Ok();
+}
+
 StatusOr<std::vector<RoutePoint>> PlanRoute(const World& world, const RouteOptions& options) {
+  RL_RETURN_IF_ERROR(options.Validate());
   if (world.roads.empty()) return FailedPreconditionError("world '" + world.name + "' has no roads");
   return world.directed_roads ? WalkDirected(world, options) : WalkUndirected(world, options);
 }

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <string>
 
@@ -25,6 +26,8 @@ int RunGenerateCommand(int argc, const char* const* argv) {
   double map_sigma_m = defaults.map_errors.sigma_m, map_missing = defaults.map_errors.missing_rate;
   double map_gone = defaults.map_errors.gone_rate, map_moved = defaults.map_errors.moved_rate;
   bool quiet = false, no_lidar = false, no_camera = false;
+  double route_area_m = 0.0;
+  std::string route_center;
   FlagParser flags("drivesim",
                    "Simulates a drive (rl-drive/1): radar, lidar and camera landmarks, wheel, IMU, GNSS, 100 Hz "
                    "truth, the prior map (map.geojson, with map errors), the true world (world.geojson) and the "
@@ -39,6 +42,11 @@ int RunGenerateCommand(int argc, const char* const* argv) {
   flags.AddDouble("duration", &duration_s, "drive length in seconds");
   flags.AddString("out", &out, "output folder (created; existing files are overwritten)", true);
   flags.AddString("map", &map_source, "world source: OSM GeoJSON (city) or Lanelet2 OSM XML (karlsruhe); default: the bundled excerpt");
+  flags.AddDouble("route-area-m", &route_area_m,
+                  "keep the route within this radius (m) of --route-center: drives of one --world-seed with different "
+                  "--seed then share streets, as a fleet serving one district; 0: the whole road network");
+  flags.AddString("route-center", &route_center,
+                  "centre of --route-area-m as EAST,NORTH in the world frame (m); default: the middle of the roads");
   flags.AddDouble("gnss-rate", &gnss_rate_hz, "GNSS fix rate, 1-10 Hz");
   flags.AddDouble("map-sigma", &map_sigma_m, "prior map position noise, 1 sigma per axis (m)");
   flags.AddDouble("map-missing", &map_missing, "share of world landmarks missing from the prior map");
@@ -82,6 +90,16 @@ int RunGenerateCommand(int argc, const char* const* argv) {
     options.name += "-world" + std::to_string(world_seed);
   }
   options.duration_s = duration_s;
+  options.route_area_radius_m = route_area_m;
+  if (!route_center.empty()) {
+    double east_m = 0.0, north_m = 0.0;
+    char tail = 0;
+    if (std::sscanf(route_center.c_str(), "%lf,%lf%c", &east_m, &north_m, &tail) != 2) {
+      std::cerr << "drivesim: --route-center must be EAST,NORTH in metres, got '" << route_center << "'\n";
+      return 2;
+    }
+    options.route_area_center_m = Eigen::Vector2d(east_m, north_m);
+  }
   options.gnss.rate_hz = gnss_rate_hz;
   options.map_errors.sigma_m = map_sigma_m;
   options.map_errors.missing_rate = map_missing;
@@ -124,6 +142,8 @@ int RunGenerateCommand(int argc, const char* const* argv) {
   provenance["seed"] = static_cast<double>(seed);
   if (options.world_seed) provenance["world_seed"] = static_cast<double>(*options.world_seed);
   provenance["duration_s"] = duration_s;
+  if (route_area_m > 0.0) provenance["route_area_m"] = route_area_m;
+  if (!route_center.empty()) provenance["route_center"] = route_center;
   provenance["world_source"] = used_source.empty() ? "procedural" : used_source.substr(used_source.find_last_of('/') + 1);
   provenance["route_length_m"] = std::round(drive->route_length_m * 10.0) / 10.0;
   provenance["distance_driven_m"] = std::round(drive->distance_driven_m * 10.0) / 10.0;

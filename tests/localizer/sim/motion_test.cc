@@ -1,6 +1,8 @@
 // Route, ego motion, map errors, GNSS and the ray-casting index of the simulator.
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -63,6 +65,74 @@ TEST(Route, RoadsWithoutACycleAreRejected) {
   auto route = PlanRoute(w, RouteOptions{});
   ASSERT_FALSE(route.ok());
   EXPECT_NE(route.status().message().find("no cycle"), std::string::npos);
+}
+
+// A 600 m square grid of streets every 200 m (3 x 3 blocks).
+World Grid() {
+  World w;
+  w.name = "grid";
+  int k = 0;
+  for (int i = 0; i <= 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      const double a = 200.0 * i, b = 200.0 * j, c = 200.0 * (j + 1);
+      w.roads.push_back({"x" + std::to_string(k), "residential", {{a, b}, {a, c}}, 10.0, 8.3, true, false});
+      w.roads.push_back({"y" + std::to_string(k++), "residential", {{b, a}, {c, a}}, 10.0, 8.3, true, false});
+    }
+  }
+  return w;
+}
+
+double MaxDistanceFrom(const std::vector<RoutePoint>& route, const Eigen::Vector2d& c) {
+  double d = 0.0;
+  for (const RoutePoint& p : route) d = std::max(d, (p.position_m - c).norm());
+  return d;
+}
+
+TEST(Route, AreaKeepsTheWalkInsideItsDisc) {
+  const World w = Grid();
+  // Around the middle (the default centre) only the central block's four streets lie within
+  // 150 m: every seed drives around that block; without the area the walks leave it.
+  int left_without_area = 0;
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    RouteOptions o;
+    o.min_length_m = 3000.0;
+    o.seed = seed;
+    auto free_route = PlanRoute(w, o);
+    ASSERT_TRUE(free_route.ok()) << free_route.status().ToString();
+    if (MaxDistanceFrom(*free_route, {300.0, 300.0}) > 150.0) ++left_without_area;
+    o.area_radius_m = 150.0;
+    auto route = PlanRoute(w, o);
+    ASSERT_TRUE(route.ok()) << route.status().ToString();
+    EXPECT_LE(MaxDistanceFrom(*route, {300.0, 300.0}), 150.0) << "seed " << seed;
+    double length = 0.0;
+    for (size_t i = 1; i < route->size(); ++i) length += ((*route)[i].position_m - (*route)[i - 1].position_m).norm();
+    EXPECT_GE(length, 3000.0);
+  }
+  EXPECT_GE(left_without_area, 4);
+  // An explicit centre: the corner block at (100, 100).
+  RouteOptions o;
+  o.min_length_m = 2000.0;
+  o.area_radius_m = 150.0;
+  o.area_center_m = Eigen::Vector2d(100.0, 100.0);
+  auto corner = PlanRoute(w, o);
+  ASSERT_TRUE(corner.ok()) << corner.status().ToString();
+  EXPECT_LE(MaxDistanceFrom(*corner, {100.0, 100.0}), 150.0);
+}
+
+TEST(Route, AreaWithoutACycleOrWithABadRadiusIsRejected) {
+  const World w = Grid();
+  RouteOptions o;
+  o.area_radius_m = 120.0;  // No whole block inside: nothing to drive round.
+  auto route = PlanRoute(w, o);
+  ASSERT_FALSE(route.ok());
+  EXPECT_NE(route.status().message().find("within 120 m"), std::string::npos) << route.status().message();
+  o.area_radius_m = -1.0;
+  route = PlanRoute(w, o);
+  ASSERT_FALSE(route.ok());
+  EXPECT_NE(route.status().message().find("radius"), std::string::npos);
+  o.area_radius_m = 150.0;
+  o.area_center_m = Eigen::Vector2d(std::nan(""), 0.0);
+  EXPECT_FALSE(PlanRoute(w, o).ok());
 }
 
 TEST(Trajectory, TruthIsKinematicallyConsistentAndWithinLimits) {
