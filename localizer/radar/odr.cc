@@ -175,9 +175,11 @@ inline StepTerms Accumulate(const PointTerms& t, double delta, double inv_st,
 // derivative, so quadratic convergence). This makes the outer iteration a variable projection
 // (the joint Gauss-Newton step alone converges only linearly when the azimuth noise is wide).
 // Stops at the first Newton step below 1e-7 rad without taking it (the remaining error is that
-// small) and adds the point at the returned delta to `lin` from the same evaluation.
+// small) and adds the point at the returned delta to `lin` from the same evaluation, whose terms
+// go to `final_terms`.
 double RefineDeltaAndAccumulate(const Point& p, const Eigen::Vector3d& x, double d,
-                                Linearization* lin, StepTerms* step_terms) {
+                                Linearization* lin, StepTerms* step_terms,
+                                PointTerms* final_terms) {
   const double inv_sy2 = p.inv_sy * p.inv_sy;
   const double inv_st2 = p.inv_st * p.inv_st;
   for (int k = 0; k < 3; ++k) {
@@ -188,31 +190,116 @@ double RefineDeltaAndAccumulate(const Point& p, const Eigen::Vector3d& x, double
     const double step = grad / hess;
     if (std::abs(step) < 1e-7) {
       *step_terms = Accumulate(t, d, p.inv_st, lin);
+      *final_terms = t;
       return d;
     }
     d -= step;
   }
-  *step_terms = Accumulate(TermsAt(p, x, d), d, p.inv_st, lin);
+  *final_terms = TermsAt(p, x, d);
+  *step_terms = Accumulate(*final_terms, d, p.inv_st, lin);
   return d;
 }
+
+// Bias compensation of one observation: moved by kappa/2 along the normal of the fitted curve at
+// its foot point `t` (coordinates normalised by the sigmas), undoing the expected scatter to the
+// convex side. `delta` and `shift` (the azimuth shift of the observation so far) are updated so
+// that the foot point stays where it is. Returns |kappa| / 2, the move in units of the sigmas.
+inline double CompensatePoint(const OdrObservation& o, const PointTerms& t, Point* p,
+                              double* delta, double* shift) {
+  const double w1 = t.h * o.sigma_azimuth_rad / o.sigma_velocity_mps;  // dw/du
+  const double w2 = -t.f * o.sigma_azimuth_rad * o.sigma_azimuth_rad /
+                    o.sigma_velocity_mps;                              // d2w/du2 (f'' = -f)
+  const double norm = std::sqrt(1.0 + w1 * w1);
+  const double kappa = w2 / (norm * norm * norm);
+  const double new_shift = 0.5 * kappa * (-w1 / norm) * o.sigma_azimuth_rad;
+  p->y = o.velocity_mps + 0.5 * kappa * (1.0 / norm) * o.sigma_velocity_mps;
+  // The new azimuth theta + new_shift, and delta relative to it: the same foot point.
+  Rotate(t.c, t.s, -(*delta + *shift) + new_shift, &p->cos0, &p->sin0);
+  *delta += *shift - new_shift;
+  *shift = new_shift;
+  return std::abs(0.5 * kappa);
+}
+
+// The per-point buffers of the Levenberg-Marquardt iterations.
+struct FitBuffers {
+  std::vector<double> new_delta;
+  std::vector<StepTerms> terms, trial_terms;
+};
+
+// The first compensation pass fused into the sweeps of the fit before it: every trial sweep also
+// moves each point from its new foot point (CompensatePoint, no shift so far) and linearises the
+// moved point there, which is the start of the compensated refit. What the sweep of the accepted
+// step computed is kept. This saves the separate compensation sweep and the refit's first sweep
+// (the values are the same as those sweeps'). `valid`: a step was accepted.
+struct FusedCompensation {
+  const std::vector<OdrObservation>* observations = nullptr;
+  bool valid = false;
+  std::vector<Point> points, trial_points;
+  std::vector<double> delta, trial_delta, shift, trial_shift;
+  std::vector<StepTerms> terms, trial_terms;
+  Linearization lin, trial_lin;
+  double largest_shift = 0.0, trial_largest_shift = 0.0;
+
+  void Resize(size_t n) {
+    for (auto* v : {&points, &trial_points}) v->resize(n);
+    for (auto* v : {&delta, &trial_delta, &shift, &trial_shift}) v->resize(n);
+    for (auto* v : {&terms, &trial_terms}) v->resize(n);
+    valid = false;
+  }
+  void BeginTrial() {
+    trial_lin = Linearization();
+    trial_largest_shift = 0.0;
+  }
+  // Point i at its new foot point `t` (under new_x, with azimuth correction d).
+  void AddPoint(size_t i, const Point& p, const PointTerms& t, double d,
+                const Eigen::Vector3d& new_x) {
+    Point& q = trial_points[i];
+    q = p;
+    double shift_i = 0.0;
+    trial_largest_shift =
+        std::max(trial_largest_shift, CompensatePoint((*observations)[i], t, &q, &d, &shift_i));
+    trial_delta[i] = d;
+    trial_shift[i] = shift_i;
+    trial_terms[i] = Accumulate(TermsAt(q, new_x, d), d, q.inv_st, &trial_lin);
+  }
+  void AcceptTrial() {
+    points.swap(trial_points);
+    delta.swap(trial_delta);
+    shift.swap(trial_shift);
+    terms.swap(trial_terms);
+    lin = trial_lin;
+    largest_shift = trial_largest_shift;
+    valid = true;
+  }
+};
 
 // Levenberg-Marquardt on (x, delta) with the arrowhead normal matrix reduced to 3x3. One pass
 // over the points per attempt: the step of each delta_i (from its terms at the current point),
 // its Newton refinement, and the cost and linearisation at the new point (kept when the step is
 // accepted). On return `lin` is the linearisation at the solution; its undamped Schur
-// complement is the information of x.
+// complement is the information of x. `linearised`: `lin` and buffers->terms already hold the
+// linearisation at (x, delta) (no first sweep). A step of x below the relative tolerance is taken
+// without its sweep: it ends the fit anyway (the sweep would only confirm the cost decrease), so
+// `lin` and delta stay those of the point before, O(tolerance) from the solution.
+// `compensation` (optional): fused into the trial sweeps (FusedCompensation).
 void Fit(const std::vector<Point>& points, const OdrOptions& options, int max_iterations,
-         Eigen::Vector3d* x, std::vector<double>* delta, int* iterations, bool* converged,
-         Linearization* lin, std::vector<double>* new_delta, std::vector<StepTerms>* terms,
-         std::vector<StepTerms>* trial_terms) {
+         bool linearised, Eigen::Vector3d* x, std::vector<double>* delta, int* iterations,
+         bool* converged, Linearization* lin, FitBuffers* buffers,
+         FusedCompensation* compensation) {
   const size_t n = points.size();
-  new_delta->resize(n);
-  terms->resize(n);
-  trial_terms->resize(n);
-  *lin = Linearization();
-  for (size_t i = 0; i < n; ++i) {
-    (*terms)[i] =
-        Accumulate(TermsAt(points[i], *x, (*delta)[i]), (*delta)[i], points[i].inv_st, lin);
+  std::vector<double>& new_delta = buffers->new_delta;
+  std::vector<StepTerms>& terms = buffers->terms;
+  std::vector<StepTerms>& trial_terms = buffers->trial_terms;
+  new_delta.resize(n);
+  terms.resize(n);
+  trial_terms.resize(n);
+  if (compensation != nullptr) compensation->Resize(n);
+  if (!linearised) {
+    *lin = Linearization();
+    for (size_t i = 0; i < n; ++i) {
+      terms[i] =
+          Accumulate(TermsAt(points[i], *x, (*delta)[i]), (*delta)[i], points[i].inv_st, lin);
+    }
   }
   double lambda = 1e-6;
   *converged = false;
@@ -235,23 +322,34 @@ void Fit(const std::vector<Point>& points, const OdrOptions& options, int max_it
       }
       const Eigen::Vector3d dx = sm.ldlt().solve(rhs);
       const Eigen::Vector3d new_x = *x + dx;
+      const double step = dx.norm() / std::max(1e-12, x->norm());
+      if (step < options.relative_tolerance && compensation == nullptr && dx.allFinite()) {
+        *x = new_x;  // Converged; taken without its sweep (see above).
+        improved = true;
+        *converged = true;
+        break;
+      }
       Linearization trial;
+      if (compensation != nullptr) compensation->BeginTrial();
       for (size_t i = 0; i < n; ++i) {
-        const StepTerms& u = (*terms)[i];
-        const double step = -damp * (u.b_over_d + u.h_over_d_g0 * dx[0] +
-                                     u.h_over_d_g1 * dx[1] + u.h_over_d_g2 * dx[2]);
-        (*new_delta)[i] =
-            RefineDeltaAndAccumulate(points[i], new_x, (*delta)[i] + step, &trial,
-                                     &(*trial_terms)[i]);
+        const StepTerms& u = terms[i];
+        const double delta_step = -damp * (u.b_over_d + u.h_over_d_g0 * dx[0] +
+                                           u.h_over_d_g1 * dx[1] + u.h_over_d_g2 * dx[2]);
+        PointTerms foot;
+        new_delta[i] = RefineDeltaAndAccumulate(points[i], new_x, (*delta)[i] + delta_step,
+                                                &trial, &trial_terms[i], &foot);
+        if (compensation != nullptr) {
+          compensation->AddPoint(i, points[i], foot, new_delta[i], new_x);
+        }
       }
       const double new_cost = trial.cost;
       if (std::isfinite(new_cost) && new_cost <= lin->cost) {
-        const double step = dx.norm() / std::max(1e-12, x->norm());
         const double drop = (lin->cost - new_cost) / std::max(1e-300, lin->cost);
         *x = new_x;
-        delta->swap(*new_delta);
-        terms->swap(*trial_terms);
+        delta->swap(new_delta);
+        terms.swap(trial_terms);
         *lin = trial;
+        if (compensation != nullptr) compensation->AcceptTrial();
         lambda = std::max(1e-12, lambda * 0.1);
         improved = true;
         if (step < options.relative_tolerance || drop < options.relative_tolerance) {
@@ -273,8 +371,9 @@ void Fit(const std::vector<Point>& points, const OdrOptions& options, int max_it
 
 struct OdrWorkspace::Buffers {
   std::vector<Point> points;
-  std::vector<double> delta, new_delta, shift;
-  std::vector<StepTerms> terms, trial_terms;
+  std::vector<double> delta, shift;
+  FitBuffers fit;
+  FusedCompensation compensation;
 };
 OdrWorkspace::OdrWorkspace() : buffers_(std::make_unique<Buffers>()) {}
 OdrWorkspace::~OdrWorkspace() = default;
@@ -322,40 +421,37 @@ OdrResult SolveOdrImpl(const std::vector<OdrObservation>& observations,
   Eigen::Vector3d x = start;
   if (options.fix_vy) x[2] = options.fixed_vy_mps;
   std::vector<double>& delta = buffers.delta;
-  std::vector<double>& new_delta = buffers.new_delta;
   delta.assign(n, 0.0);
   bool converged = false;
   Linearization lin;
   const int passes = options.bias_compensation ? options.compensation_passes : 0;
   // With compensation, the first fit only places the foot points at which the observations are
   // moved: one step from the start (the effective-variance solution of the odometry is within
-  // 1e-4 of the ODR), since the compensated fit converges from there. Without, it is the fit.
+  // 1e-4 of the ODR), since the compensated fit converges from there; the first compensation
+  // pass is computed in that step's sweep. Without, it is the fit.
   const int first_iterations = passes > 0 ? 1 : options.max_iterations;
-  Fit(points, options, first_iterations, &x, &delta, &result.iterations, &converged, &lin,
-      &new_delta, &buffers.terms, &buffers.trial_terms);
+  FusedCompensation* fused = passes > 0 ? &buffers.compensation : nullptr;
+  if (fused != nullptr) fused->observations = &observations;
+  Fit(points, options, first_iterations, false, &x, &delta, &result.iterations, &converged, &lin,
+      &buffers.fit, fused);
 
   std::vector<double>& shift = buffers.shift;  // Azimuth shift of each observation so far.
   shift.assign(n, 0.0);
   for (int pass = 0; pass < passes; ++pass) {
-    // Move each observation by kappa/2 along the normal of the fitted curve at its foot point
-    // (coordinates normalised by the sigmas), undoing the expected scatter to the convex side.
+    // Move each observation by kappa/2 along the normal of the fitted curve at its foot point.
     double largest_shift = 0.0;  // In units of the sigmas.
-    for (size_t i = 0; i < n; ++i) {
-      const auto& o = observations[i];
-      Point& p = points[i];
-      const PointTerms t = TermsAt(p, x, delta[i]);  // At the foot point.
-      const double w1 = t.h * o.sigma_azimuth_rad / o.sigma_velocity_mps;  // dw/du
-      const double w2 = -t.f * o.sigma_azimuth_rad * o.sigma_azimuth_rad /
-                        o.sigma_velocity_mps;                        // d2w/du2 (f'' = -f)
-      const double norm = std::sqrt(1.0 + w1 * w1);
-      const double kappa = w2 / (norm * norm * norm);
-      const double new_shift = 0.5 * kappa * (-w1 / norm) * o.sigma_azimuth_rad;
-      p.y = o.velocity_mps + 0.5 * kappa * (1.0 / norm) * o.sigma_velocity_mps;
-      largest_shift = std::max(largest_shift, std::abs(0.5 * kappa));
-      // The new azimuth theta + new_shift, and delta relative to it: the same foot point.
-      Rotate(t.c, t.s, -(delta[i] + shift[i]) + new_shift, &p.cos0, &p.sin0);
-      delta[i] += shift[i] - new_shift;
-      shift[i] = new_shift;
+    const bool from_fused = pass == 0 && fused->valid;
+    if (from_fused) {
+      points.swap(fused->points);
+      delta.swap(fused->delta);
+      shift.swap(fused->shift);
+      largest_shift = fused->largest_shift;
+    } else {
+      for (size_t i = 0; i < n; ++i) {
+        const PointTerms t = TermsAt(points[i], x, delta[i]);  // At the foot point.
+        largest_shift = std::max(
+            largest_shift, CompensatePoint(observations[i], t, &points[i], &delta[i], &shift[i]));
+      }
     }
     // Shifts below 1e-3 sigma change the estimate far below its own uncertainty: skip the refit
     // (the usual case for datasheet azimuth noise; it matters for wide azimuth noise). The first
@@ -369,13 +465,17 @@ OdrResult SolveOdrImpl(const std::vector<OdrObservation>& observations,
           p.y = o.velocity_mps;
           delta[i] += shift[i];
         }
-        Fit(points, options, options.max_iterations, &x, &delta, &result.iterations, &converged,
-            &lin, &new_delta, &buffers.terms, &buffers.trial_terms);
+        Fit(points, options, options.max_iterations, false, &x, &delta, &result.iterations,
+            &converged, &lin, &buffers.fit, nullptr);
       }
       break;
     }
-    Fit(points, options, options.max_iterations, &x, &delta, &result.iterations, &converged,
-        &lin, &new_delta, &buffers.terms, &buffers.trial_terms);
+    if (from_fused) {  // The refit starts from the linearisation of the fused sweep.
+      lin = fused->lin;
+      buffers.fit.terms.swap(fused->terms);
+    }
+    Fit(points, options, options.max_iterations, from_fused, &x, &delta, &result.iterations,
+        &converged, &lin, &buffers.fit, nullptr);
   }
 
   // Schur complement of the undamped normal matrix at the solution.
