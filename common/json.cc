@@ -12,6 +12,8 @@ constexpr int kMaxDepth = 512;
 class Parser {
  public:
   explicit Parser(std::string_view text) : text_(text) {}
+  Parser(std::string_view text, const TextOrigin& origin)
+      : text_(text), origin_(origin), with_byte_offset_(true) {}
 
   StatusOr<Value> ParseDocument() {
     SkipWhitespace();
@@ -24,7 +26,7 @@ class Parser {
 
  private:
   Status Error(const std::string& what) const {
-    int line = 1, column = 1;
+    int64_t line = origin_.line, column = origin_.column;
     for (size_t i = 0; i < pos_ && i < text_.size(); ++i) {
       if (text_[i] == '\n') {
         ++line;
@@ -33,8 +35,11 @@ class Parser {
         ++column;
       }
     }
-    return InvalidArgumentError("line " + std::to_string(line) + ", column " +
-                                std::to_string(column) + ": " + what);
+    std::string where = "line " + std::to_string(line) + ", column " + std::to_string(column);
+    if (with_byte_offset_) {
+      where += " (byte " + std::to_string(origin_.byte_offset + static_cast<int64_t>(pos_)) + ")";
+    }
+    return InvalidArgumentError(where + ": " + what);
   }
 
   void SkipWhitespace() {
@@ -262,6 +267,8 @@ class Parser {
   }
 
   std::string_view text_;
+  TextOrigin origin_;
+  bool with_byte_offset_ = false;
   size_t pos_ = 0;
 };
 
@@ -367,6 +374,10 @@ bool operator==(const Value& a, const Value& b) {
 }
 
 StatusOr<Value> Parse(std::string_view text) { return Parser(text).ParseDocument(); }
+
+StatusOr<Value> Parse(std::string_view text, const TextOrigin& origin) {
+  return Parser(text, origin).ParseDocument();
+}
 
 std::string Serialize(const Value& value, int indent) {
   std::string out;

@@ -77,6 +77,17 @@ const char* TypeName(Value::Type t);
 // Nesting deeper than 512 levels is rejected (no stack exhaustion on hostile input).
 StatusOr<Value> Parse(std::string_view text);
 
+// Where a piece of a larger text starts in it (1-based line and column in bytes, 0-based byte
+// offset), so that errors in the piece name the position in the whole file.
+struct TextOrigin {
+  int64_t line = 1;
+  int64_t column = 1;
+  int64_t byte_offset = 0;
+};
+// Parses `text`, a JSON value taken out of a larger text at `origin` (a streaming reader hands
+// one element at a time). Errors say "line L, column C (byte B): what" in the larger text.
+StatusOr<Value> Parse(std::string_view text, const TextOrigin& origin);
+
 // Writes a JSON document; indent < 0 gives compact output, otherwise pretty-printed with that
 // many spaces. Numbers use the shortest text that reads back to the same double; NaN and
 // infinity, which JSON cannot hold, are written as null.

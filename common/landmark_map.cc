@@ -29,6 +29,100 @@ Status ReadLine(const json::Value& coords, std::vector<LatLon>* out) {
 
 }  // namespace
 
+void AppendLandmarkMapFeature(size_t i, const json::Value& f, LandmarkMap* map,
+                              std::vector<SkippedFeature>* skipped) {
+  auto skip = [&](size_t index, const std::string& id, const std::string& reason) {
+    if (skipped != nullptr) skipped->push_back({index, id, reason});
+  };
+  const json::Value* props = f.Find("properties");
+  const json::Value* geometry = f.Find("geometry");
+  std::string id;
+  if (props != nullptr && props->is_object()) {
+    if (const json::Value* v = props->Find("id")) {
+      if (v->is_string()) id = v->as_string();
+      else if (v->is_number()) id = json::Serialize(*v);
+    }
+  }
+  if (id.empty()) {
+    skip(i, id, "no properties.id");
+    return;
+  }
+  const json::Value* cls = props->Find("class");
+  if (cls == nullptr || !cls->is_string()) {
+    skip(i, id, "no properties.class");
+    return;
+  }
+  const auto landmark_class = ParseLandmarkClass(cls->as_string());
+  if (!landmark_class) {
+    skip(i, id, "unknown class '" + cls->as_string() + "'");
+    return;
+  }
+  std::optional<double> sigma_m;
+  if (const json::Value* s = props->Find("sigma")) {
+    if (!s->is_number() || !std::isfinite(s->as_number()) || s->as_number() <= 0.0) {
+      skip(i, id, "properties.sigma must be a positive number");
+      return;
+    }
+    sigma_m = s->as_number();
+  }
+  if (geometry == nullptr || !geometry->is_object()) {
+    skip(i, id, "no geometry");
+    return;
+  }
+  const json::Value* gtype = geometry->Find("type");
+  const json::Value* coords = geometry->Find("coordinates");
+  if (gtype == nullptr || !gtype->is_string() || coords == nullptr) {
+    skip(i, id, "geometry without type or coordinates");
+    return;
+  }
+  std::vector<std::vector<LatLon>> parts;
+  Status st;
+  const std::string& g = gtype->as_string();
+  if (g == "Point") {
+    LatLon p;
+    st = ReadPosition(*coords, &p);
+    parts.push_back({p});
+  } else if (g == "LineString") {
+    parts.emplace_back();
+    st = ReadLine(*coords, &parts.back());
+  } else if (g == "MultiPoint" && coords->is_array()) {
+    for (const auto& c : coords->as_array()) {
+      LatLon p;
+      st = ReadPosition(c, &p);
+      if (!st.ok()) break;
+      parts.push_back({p});
+    }
+  } else if (g == "MultiLineString" && coords->is_array()) {
+    for (const auto& c : coords->as_array()) {
+      parts.emplace_back();
+      st = ReadLine(c, &parts.back());
+      if (!st.ok()) break;
+    }
+  } else {
+    st = InvalidArgumentError("unsupported geometry type '" + g + "'");
+  }
+  if (!st.ok()) {
+    skip(i, id, st.message());
+    return;
+  }
+  const bool linear = IsLinearClass(*landmark_class);
+  for (size_t k = 0; k < parts.size(); ++k) {
+    if (linear != (parts[k].size() >= 2)) {
+      skip(i, id, std::string("class '") + cls->as_string() + "' needs a " +
+                      (linear ? "LineString" : "Point") + " geometry");
+      continue;
+    }
+    MapFeature feature;
+    feature.id = parts.size() == 1 ? id : id + "#" + std::to_string(k);
+    feature.landmark_class = *landmark_class;
+    feature.geometry = std::move(parts[k]);
+    feature.sigma_m = sigma_m;
+    feature.properties = *props;
+    if (parts.size() > 1) feature.properties["id"] = json::Value(feature.id);
+    map->features.push_back(std::move(feature));
+  }
+}
+
 StatusOr<LandmarkMap> ParseLandmarkMapGeoJson(std::string_view text,
                                               std::vector<SkippedFeature>* skipped) {
   RL_ASSIGN_OR_RETURN(json::Value doc, json::Parse(text));
@@ -41,100 +135,8 @@ StatusOr<LandmarkMap> ParseLandmarkMapGeoJson(std::string_view text,
     return InvalidArgumentError("FeatureCollection without a 'features' array");
   }
   LandmarkMap map;
-  auto skip = [&](size_t index, const std::string& id, const std::string& reason) {
-    if (skipped != nullptr) skipped->push_back({index, id, reason});
-  };
   const auto& list = features->as_array();
-  for (size_t i = 0; i < list.size(); ++i) {
-    const json::Value& f = list[i];
-    const json::Value* props = f.Find("properties");
-    const json::Value* geometry = f.Find("geometry");
-    std::string id;
-    if (props != nullptr && props->is_object()) {
-      if (const json::Value* v = props->Find("id")) {
-        if (v->is_string()) id = v->as_string();
-        else if (v->is_number()) id = json::Serialize(*v);
-      }
-    }
-    if (id.empty()) {
-      skip(i, id, "no properties.id");
-      continue;
-    }
-    const json::Value* cls = props->Find("class");
-    if (cls == nullptr || !cls->is_string()) {
-      skip(i, id, "no properties.class");
-      continue;
-    }
-    const auto landmark_class = ParseLandmarkClass(cls->as_string());
-    if (!landmark_class) {
-      skip(i, id, "unknown class '" + cls->as_string() + "'");
-      continue;
-    }
-    std::optional<double> sigma_m;
-    if (const json::Value* s = props->Find("sigma")) {
-      if (!s->is_number() || !std::isfinite(s->as_number()) || s->as_number() <= 0.0) {
-        skip(i, id, "properties.sigma must be a positive number");
-        continue;
-      }
-      sigma_m = s->as_number();
-    }
-    if (geometry == nullptr || !geometry->is_object()) {
-      skip(i, id, "no geometry");
-      continue;
-    }
-    const json::Value* gtype = geometry->Find("type");
-    const json::Value* coords = geometry->Find("coordinates");
-    if (gtype == nullptr || !gtype->is_string() || coords == nullptr) {
-      skip(i, id, "geometry without type or coordinates");
-      continue;
-    }
-    std::vector<std::vector<LatLon>> parts;
-    Status st;
-    const std::string& g = gtype->as_string();
-    if (g == "Point") {
-      LatLon p;
-      st = ReadPosition(*coords, &p);
-      parts.push_back({p});
-    } else if (g == "LineString") {
-      parts.emplace_back();
-      st = ReadLine(*coords, &parts.back());
-    } else if (g == "MultiPoint" && coords->is_array()) {
-      for (const auto& c : coords->as_array()) {
-        LatLon p;
-        st = ReadPosition(c, &p);
-        if (!st.ok()) break;
-        parts.push_back({p});
-      }
-    } else if (g == "MultiLineString" && coords->is_array()) {
-      for (const auto& c : coords->as_array()) {
-        parts.emplace_back();
-        st = ReadLine(c, &parts.back());
-        if (!st.ok()) break;
-      }
-    } else {
-      st = InvalidArgumentError("unsupported geometry type '" + g + "'");
-    }
-    if (!st.ok()) {
-      skip(i, id, st.message());
-      continue;
-    }
-    const bool linear = IsLinearClass(*landmark_class);
-    for (size_t k = 0; k < parts.size(); ++k) {
-      if (linear != (parts[k].size() >= 2)) {
-        skip(i, id, std::string("class '") + cls->as_string() + "' needs a " +
-                        (linear ? "LineString" : "Point") + " geometry");
-        continue;
-      }
-      MapFeature feature;
-      feature.id = parts.size() == 1 ? id : id + "#" + std::to_string(k);
-      feature.landmark_class = *landmark_class;
-      feature.geometry = std::move(parts[k]);
-      feature.sigma_m = sigma_m;
-      feature.properties = *props;
-      if (parts.size() > 1) feature.properties["id"] = json::Value(feature.id);
-      map.features.push_back(std::move(feature));
-    }
-  }
+  for (size_t i = 0; i < list.size(); ++i) AppendLandmarkMapFeature(i, list[i], &map, skipped);
   return map;
 }
 

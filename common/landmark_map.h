@@ -43,6 +43,11 @@ struct SkippedFeature {
 StatusOr<LandmarkMap> ParseLandmarkMapGeoJson(std::string_view text,
                                               std::vector<SkippedFeature>* skipped);
 
+// The per-feature step of ParseLandmarkMapGeoJson, for readers that stream a FeatureCollection:
+// reads element `index` of its features into `map`, or records in `skipped` why not.
+void AppendLandmarkMapFeature(size_t index, const json::Value& feature, LandmarkMap* map,
+                              std::vector<SkippedFeature>* skipped);
+
 // Writes a GeoJSON FeatureCollection (RFC 7946: lon, lat order) that GIS tools open.
 std::string LandmarkMapToGeoJson(const LandmarkMap& map, int indent = -1);
 

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <unordered_map>
 #include <utility>
 
 #include "common/json.h"
 #include "common/landmark_map.h"
+#include "mapdb/import_osm_geojson.h"
 
 namespace rl::mapdb {
 namespace {
@@ -27,6 +29,49 @@ size_t FirstContent(std::string_view text) {
   if (text.substr(0, 3) == "\xEF\xBB\xBF") i = 3;  // UTF-8 byte order mark.
   while (i < text.size() && (text[i] == ' ' || text[i] == '\n' || text[i] == '\r' || text[i] == '\t')) ++i;
   return i;
+}
+
+// DetectImportFormat's rule: a drive-log map names a landmark class on (most of) its features;
+// OSM GeoJSON has OSM tags.
+bool NamesLandmarkClass(const json::Value& f) {
+  const json::Value* props = f.Find("properties");
+  const json::Value* cls = props != nullptr ? props->Find("class") : nullptr;
+  return cls != nullptr && cls->is_string() && ParseLandmarkClass(cls->as_string()).has_value();
+}
+
+bool IsLandmarkMap(size_t features_with_class, size_t features) {
+  return features > 0 && features_with_class * 2 > features;
+}
+
+// One feature of a drive-log map into `out` (landmarks, or a skip with the reason).
+void ReadLandmarkMapFeature(size_t index, const json::Value& feature, const std::string& dataset,
+                            const ImportOptions& options, ParsedMap* out) {
+  LandmarkMap one;
+  std::vector<rl::SkippedFeature> skipped;
+  AppendLandmarkMapFeature(index, feature, &one, &skipped);
+  for (const rl::SkippedFeature& s : skipped) {
+    out->skipped.push_back(mapdb::SkippedFeature{
+        s.id.empty() ? "feature " + std::to_string(s.index) : s.id, s.reason});
+  }
+  for (MapFeature& f : one.features) {
+    Landmark l;
+    l.landmark_class = f.landmark_class;
+    l.geometry_wgs84 = std::move(f.geometry);
+    l.covariance_en_m2 = IsotropicCovariance(f.sigma_m.value_or(options.landmark_map_default_sigma_m));
+    l.provenance.source_id = std::move(f.id);
+    l.provenance.dataset = dataset;
+    json::Value props = json::Value::MakeObject();
+    if (f.properties.is_object()) {
+      for (auto& [k, v] : f.properties.as_object()) {
+        bool managed = false;
+        for (const char* m : kManagedProperties) managed = managed || k == m;
+        if (!managed) props[k] = std::move(v);
+      }
+    }
+    l.properties_json = json::Serialize(props);
+    ++out->rule_counts[std::string("class=") + std::string(LandmarkClassName(l.landmark_class))];
+    out->landmarks.push_back(std::move(l));
+  }
 }
 
 }  // namespace
@@ -59,70 +104,103 @@ StatusOr<ImportFormat> DetectImportFormat(std::string_view text) {
     return InvalidArgumentError("neither JSON nor XML: the file starts with '" +
                                 std::string(1, text[i]) + "'");
   }
-  RL_ASSIGN_OR_RETURN(const json::Value doc, json::Parse(text));
-  const json::Value* features = doc.Find("features");
-  if (features == nullptr || !features->is_array()) {
-    return InvalidArgumentError("JSON without a 'features' array: not a GeoJSON FeatureCollection");
+  size_t with_class = 0, n = 0;
+  RL_RETURN_IF_ERROR(ReadGeoJsonFeatures(GeoJsonInput::Text(text), {},
+                                         [&](const FeatureLocation&, json::Value f) {
+                                           ++n;
+                                           with_class += NamesLandmarkClass(f);
+                                           return Status::Ok();
+                                         }));
+  return IsLandmarkMap(with_class, n) ? ImportFormat::kLandmarkMapGeoJson : ImportFormat::kOsmGeoJson;
+}
+
+StatusOr<ParsedMap> ParseGeoJsonMap(const GeoJsonInput& input, const std::string& dataset,
+                                    const ImportOptions& options) {
+  const ImportFormat format = options.format;
+  if (format != ImportFormat::kAuto && format != ImportFormat::kOsmGeoJson &&
+      format != ImportFormat::kLandmarkMapGeoJson) {
+    return InvalidArgumentError(std::string("format ") + ImportFormatName(format) + " is not GeoJSON");
   }
-  // A drive-log map names a landmark class on (most of) its features; OSM GeoJSON has OSM tags.
-  size_t with_class = 0;
-  for (const json::Value& f : features->as_array()) {
-    const json::Value* props = f.Find("properties");
-    const json::Value* cls = props != nullptr ? props->Find("class") : nullptr;
-    if (cls != nullptr && cls->is_string() && ParseLandmarkClass(cls->as_string())) ++with_class;
+  GeoJsonReadOptions read;
+  read.chunk_bytes = options.read_chunk_bytes;
+  auto progress_of_pass = [&options](int pass) -> std::function<void(const GeoJsonReadProgress&)> {
+    if (!options.read_progress) return nullptr;
+    return [&options, pass](const GeoJsonReadProgress& p) {
+      options.read_progress(ImportReadProgress{pass, p.bytes_read, p.bytes_total, p.features_read, p.done});
+    };
+  };
+  // Pass 1: as a drive-log map (unless the format is OSM) and OSM's survey (unless it is a
+  // drive-log map), so that a drive-log map is read once even when the format is detected.
+  ParsedMap drive_log;
+  drive_log.format = ImportFormat::kLandmarkMapGeoJson;
+  std::unique_ptr<OsmGeoJsonReader> osm;
+  if (format != ImportFormat::kLandmarkMapGeoJson) osm = std::make_unique<OsmGeoJsonReader>(dataset, options);
+  size_t with_class = 0, n = 0;
+  read.progress = progress_of_pass(1);
+  Status st = ReadGeoJsonFeatures(input, read, [&](const FeatureLocation& at, json::Value f) {
+    ++n;
+    if (format != ImportFormat::kOsmGeoJson) {
+      with_class += NamesLandmarkClass(f);
+      ReadLandmarkMapFeature(at.index, f, dataset, options, &drive_log);
+    }
+    if (osm != nullptr) osm->Survey(f);
+    return Status::Ok();
+  });
+  if (!st.ok()) return st.WithContext(dataset);
+  if (format == ImportFormat::kLandmarkMapGeoJson ||
+      (format == ImportFormat::kAuto && IsLandmarkMap(with_class, n))) {
+    return drive_log;
   }
-  const size_t n = features->as_array().size();
-  if (n > 0 && with_class * 2 > n) return ImportFormat::kLandmarkMapGeoJson;
-  return ImportFormat::kOsmGeoJson;
+  drive_log = ParsedMap();
+  // Pass 2: OSM features into landmarks.
+  ParsedMap out;
+  out.format = ImportFormat::kOsmGeoJson;
+  read.progress = progress_of_pass(2);
+  st = ReadGeoJsonFeatures(input, read, [&](const FeatureLocation& at, json::Value f) {
+    osm->Read(at.index, f, &out);
+    return Status::Ok();
+  });
+  if (!st.ok()) return st.WithContext(dataset);
+  return out;
+}
+
+StatusOr<ParsedMap> ParseOsmGeoJson(std::string_view text, const std::string& dataset,
+                                    const ImportOptions& options) {
+  ImportOptions o = options;
+  o.format = ImportFormat::kOsmGeoJson;
+  return ParseGeoJsonMap(GeoJsonInput::Text(text), dataset, o);
 }
 
 StatusOr<ParsedMap> ParseLandmarkMap(std::string_view text, const std::string& dataset,
                                      const ImportOptions& options) {
-  std::vector<rl::SkippedFeature> skipped;
-  StatusOr<LandmarkMap> map = ParseLandmarkMapGeoJson(text, &skipped);
-  if (!map.ok()) return map.status().WithContext(dataset);
-  ParsedMap out;
-  out.format = ImportFormat::kLandmarkMapGeoJson;
-  for (const rl::SkippedFeature& s : skipped) {
-    out.skipped.push_back(mapdb::SkippedFeature{
-        s.id.empty() ? "feature " + std::to_string(s.index) : s.id, s.reason});
-  }
-  for (const MapFeature& f : map->features) {
-    Landmark l;
-    l.landmark_class = f.landmark_class;
-    l.geometry_wgs84 = f.geometry;
-    l.covariance_en_m2 = IsotropicCovariance(f.sigma_m.value_or(options.landmark_map_default_sigma_m));
-    l.provenance.source_id = f.id;
-    l.provenance.dataset = dataset;
-    json::Value props = json::Value::MakeObject();
-    if (f.properties.is_object()) {
-      for (const auto& [k, v] : f.properties.as_object()) {
-        bool managed = false;
-        for (const char* m : kManagedProperties) managed = managed || k == m;
-        if (!managed) props[k] = v;
-      }
-    }
-    l.properties_json = json::Serialize(props);
-    out.landmarks.push_back(std::move(l));
-    ++out.rule_counts[std::string("class=") + std::string(LandmarkClassName(f.landmark_class))];
-  }
-  return out;
+  ImportOptions o = options;
+  o.format = ImportFormat::kLandmarkMapGeoJson;
+  return ParseGeoJsonMap(GeoJsonInput::Text(text), dataset, o);
 }
 
 StatusOr<ParsedMap> ParseMapDocument(std::string_view text, const std::string& dataset,
                                      const ImportOptions& options) {
   ImportFormat format = options.format;
   if (format == ImportFormat::kAuto) {
-    StatusOr<ImportFormat> detected = DetectImportFormat(text);
-    if (!detected.ok()) return detected.status().WithContext(dataset);
-    format = detected.value();
+    const size_t i = FirstContent(text);
+    if (i >= text.size()) return InvalidArgumentError(dataset + ": the file is empty");
+    if (text[i] == '<') {
+      format = ImportFormat::kOsmXml;  // ParseOsmXmlMap tells Lanelet2 apart.
+    } else if (text[i] != '{') {
+      return InvalidArgumentError(dataset + ": neither JSON nor XML: the file starts with '" +
+                                  std::string(1, text[i]) + "'");
+    }
   }
   switch (format) {
-    case ImportFormat::kOsmGeoJson: return ParseOsmGeoJson(text, dataset, options);
     case ImportFormat::kLanelet2Xml:
     case ImportFormat::kOsmXml: return ParseOsmXmlMap(text, dataset, options);
-    case ImportFormat::kLandmarkMapGeoJson: return ParseLandmarkMap(text, dataset, options);
-    case ImportFormat::kAuto: break;
+    case ImportFormat::kAuto:
+    case ImportFormat::kOsmGeoJson:
+    case ImportFormat::kLandmarkMapGeoJson: {
+      ImportOptions o = options;
+      o.format = format;
+      return ParseGeoJsonMap(GeoJsonInput::Text(text), dataset, o);
+    }
   }
   return InternalError("no parser for format " + std::string(ImportFormatName(format)));
 }
@@ -208,9 +286,20 @@ StatusOr<ImportReport> WriteParsedMap(ParsedMap parsed, MapStore* store,
 
 StatusOr<ImportReport> ImportMapFile(const std::string& path, MapStore* store,
                                      const ImportOptions& options) {
+  ImportFormat format = options.format;
+  if (format == ImportFormat::kAuto) {
+    // XML or JSON from the first character; the GeoJSON kinds are told apart while streaming.
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return NotFoundError("cannot open '" + path + "'");
+    std::string head(64 * 1024, '\0');
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<size_t>(in.gcount()));
+    const size_t i = FirstContent(head);
+    if (i < head.size() && head[i] == '<') format = ImportFormat::kOsmXml;
+  }
   ParsedMap parsed;
-  {
-    // The file text lives only while it is parsed (one copy: read straight into the string).
+  if (format == ImportFormat::kOsmXml || format == ImportFormat::kLanelet2Xml) {
+    // The XML reader takes the whole text, which lives only while it is parsed.
     std::ifstream in(path, std::ios::binary | std::ios::ate);
     if (!in) return NotFoundError("cannot open '" + path + "'");
     const std::streamoff size = in.tellg();
@@ -219,7 +308,11 @@ StatusOr<ImportReport> ImportMapFile(const std::string& path, MapStore* store,
     in.seekg(0);
     in.read(text.data(), size);
     if (in.gcount() != size) return DataLossError("cannot read '" + path + "'");
-    RL_ASSIGN_OR_RETURN(parsed, ParseMapDocument(text, path, options));
+    RL_ASSIGN_OR_RETURN(parsed, ParseOsmXmlMap(text, path, options));
+  } else {
+    ImportOptions o = options;
+    o.format = format;
+    RL_ASSIGN_OR_RETURN(parsed, ParseGeoJsonMap(GeoJsonInput::File(path), path, o));
   }
   for (Landmark& l : parsed.landmarks) l.provenance.dataset = Basename(path);
   return WriteParsedMap(std::move(parsed), store, options, "mapctl import");

@@ -14,6 +14,7 @@
 
 #include "common/landmark_class.h"
 #include "common/status.h"
+#include "mapdb/geojson_stream.h"
 #include "mapdb/landmark.h"
 #include "mapdb/map_store.h"
 
@@ -31,6 +32,17 @@ struct ImportProgress {
   // False while landmarks_written are in a batch's open transaction (a bulk import into an
   // empty store is one batch: its rows, then the index rebuild and the commit).
   bool committed = false;
+};
+
+// Reading a GeoJSON file, before any landmark is written. OSM GeoJSON takes two passes over the
+// file (mapdb/import_osm_geojson.h); a drive-log map one (two with --format auto when it turns
+// out to be OSM).
+struct ImportReadProgress {
+  int pass = 1;                // 1 or 2.
+  int64_t bytes_read = 0;      // Of this pass.
+  int64_t bytes_total = 0;     // The file size.
+  int64_t features_read = 0;   // Of this pass.
+  bool done = false;           // The pass is complete.
 };
 
 struct ImportOptions {
@@ -56,6 +68,10 @@ struct ImportOptions {
   // after every `progress_every_landmarks` landmarks written into its open transaction.
   std::function<void(const ImportProgress&)> progress;
   int64_t progress_every_landmarks = 100000;
+  // Progress while a GeoJSON file is read: after every chunk of `read_chunk_bytes` (the caller
+  // throttles its output). XML files are read whole and report nothing here.
+  std::function<void(const ImportReadProgress&)> read_progress;
+  size_t read_chunk_bytes = size_t{1} << 20;
 };
 
 struct SkippedFeature {
@@ -84,11 +100,15 @@ struct ImportReport {
   Revision last_revision;
 };
 
-// Detects the format of a document from its content.
+// Detects the format of a document from its content: XML from its first character; a GeoJSON
+// FeatureCollection is a drive-log map when more than half of its features name a landmark
+// class in properties.class, else OSM GeoJSON.
 StatusOr<ImportFormat> DetectImportFormat(std::string_view text);
 
 // Parsers. `dataset` names the file in provenance and messages. A malformed document is an
-// error naming the line; features that cannot become landmarks are skipped with a reason.
+// error naming the line and column (and for GeoJSON the byte offset and the feature); features
+// that cannot become landmarks are skipped with a reason. GeoJSON is read feature by feature
+// (mapdb/geojson_stream.h), never as one document tree.
 StatusOr<ParsedMap> ParseOsmGeoJson(std::string_view text, const std::string& dataset,
                                     const ImportOptions& options);
 // Lanelet2 way types: curbstone -> curb; line_thin, line_thick -> lane_marking; wall; fence;
@@ -100,13 +120,19 @@ StatusOr<ParsedMap> ParseLandmarkMap(std::string_view text, const std::string& d
                                      const ImportOptions& options);
 StatusOr<ParsedMap> ParseMapDocument(std::string_view text, const std::string& dataset,
                                      const ImportOptions& options);
+// A GeoJSON FeatureCollection from a file or a text: options.format kAuto, kOsmGeoJson or
+// kLandmarkMapGeoJson. With kAuto one pass reads the features both ways (as a drive-log map and
+// OSM's survey pass) and keeps the drive-log result when DetectImportFormat's rule says so.
+StatusOr<ParsedMap> ParseGeoJsonMap(const GeoJsonInput& input, const std::string& dataset,
+                                    const ImportOptions& options);
 
 // Writes parsed landmarks in batches. Takes `parsed` by value: pass it with std::move and the
 // landmarks move into the batches instead of being copied (a 1e7 import would hold two copies).
 StatusOr<ImportReport> WriteParsedMap(ParsedMap parsed, MapStore* store,
                                       const ImportOptions& options, const std::string& author);
 
-// Reads, parses and writes a file; errors name the file.
+// Reads, parses and writes a file; errors name the file. GeoJSON is streamed (memory: the
+// landmarks and one chunk of the file); XML is read whole.
 StatusOr<ImportReport> ImportMapFile(const std::string& path, MapStore* store,
                                      const ImportOptions& options);
 

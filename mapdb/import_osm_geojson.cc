@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <set>
 
+#include "mapdb/import_osm_geojson.h"
+
 #include "common/json.h"
-#include "mapdb/import.h"
 #include "mapdb/osm_rules.h"
 
 namespace rl::mapdb {
@@ -16,11 +18,23 @@ namespace {
 // (ogr2ogr -clipsrc) has that polygon as its hull, and the cut edges of clipped features lie on it.
 class Hull {
  public:
-  void Add(double lon, double lat) { points_.emplace_back(lon, lat); }
+  void Add(double lon, double lat) {
+    points_.emplace_back(lon, lat);
+    // The hull of all points is the hull of (the hull so far + the points since), so the
+    // points are folded into the hull now and then: memory stays bounded on a large file.
+    if (points_.size() >= kFoldEveryPoints + hull_.size()) Build();
+  }
   void Build() {  // Andrew's monotone chain.
+    points_.insert(points_.end(), hull_.begin(), hull_.end());
     std::sort(points_.begin(), points_.end());
     points_.erase(std::unique(points_.begin(), points_.end()), points_.end());
-    if (points_.size() < 3) return;
+    if (points_.size() < 3) {  // No hull: kept for the next fold, no boundary.
+      hull_ = std::move(points_);
+      points_.clear();
+      too_few_points_ = true;
+      return;
+    }
+    too_few_points_ = false;
     auto cross = [](const P& o, const P& a, const P& b) {
       return (a.first - o.first) * (b.second - o.second) - (a.second - o.second) * (b.first - o.first);
     };
@@ -41,6 +55,7 @@ class Hull {
   // Both ends within tolerance of one hull edge.
   bool OnBoundary(const LatLon& a, const LatLon& b) const {
     constexpr double kToleranceDeg = 1e-7;  // About 1 cm.
+    if (too_few_points_) return false;
     for (size_t i = 0; i < hull_.size(); ++i) {
       const P& p = hull_[i];
       const P& q = hull_[(i + 1) % hull_.size()];
@@ -51,6 +66,7 @@ class Hull {
 
  private:
   using P = std::pair<double, double>;
+  static constexpr size_t kFoldEveryPoints = size_t{1} << 20;  // 16 MiB of positions.
   static bool Near(const P& p, const P& q, const LatLon& x, double tol) {
     const double dx = q.first - p.first, dy = q.second - p.second;
     const double len2 = dx * dx + dy * dy;
@@ -61,6 +77,7 @@ class Hull {
   }
   std::vector<P> points_;
   std::vector<P> hull_;
+  bool too_few_points_ = false;  // Fewer than 3 distinct positions.
 };
 
 // The outlines of all buildings, to tell party walls (an edge of two buildings: hidden inside a
@@ -158,13 +175,16 @@ Status ReadPolygons(const std::string& type, const json::Value& c,
   return Status::Ok();
 }
 
-class OsmGeoJsonReader {
+// Pass 2: one feature at a time into landmarks, with the document's extent and building
+// outlines from pass 1.
+class OsmFeatureReader {
  public:
-  OsmGeoJsonReader(const std::string& dataset, const ImportOptions& options,
-                   const BlockIndex& blocks, ParsedMap* out)
-      : dataset_(dataset), options_(options), blocks_(blocks), out_(out) {}
+  OsmFeatureReader(const std::string& dataset, const ImportOptions& options,
+                   const BlockIndex& blocks)
+      : dataset_(dataset), options_(options), blocks_(blocks) {}
 
-  void Feature(size_t index, const json::Value& f, const Hull& extent) {
+  void Feature(size_t index, const json::Value& f, const Hull& extent, ParsedMap* out) {
+    out_ = out;
     std::string osm_id;
     const json::Value* id = f.Find("id");
     const json::Value* props = f.Find("properties");
@@ -361,66 +381,59 @@ class OsmGeoJsonReader {
   const ImportOptions& options_;
   const BlockIndex& blocks_;
   std::set<BlockIndex::Point> corners_made_;  // A corner shared by buildings is made once.
-  ParsedMap* out_;
+  ParsedMap* out_ = nullptr;  // Of the current Feature call.
 };
 
 }  // namespace
 
-StatusOr<ParsedMap> ParseOsmGeoJson(std::string_view text, const std::string& dataset,
-                                    const ImportOptions& options) {
-  StatusOr<json::Value> doc = json::Parse(text);
-  if (!doc.ok()) return doc.status().WithContext(dataset);
-  const json::Value* type = doc->Find("type");
-  if (type == nullptr || !type->is_string() || type->as_string() != "FeatureCollection") {
-    return InvalidArgumentError(dataset + ": not a GeoJSON FeatureCollection (no \"type\": \"FeatureCollection\")");
-  }
-  const json::Value* features = doc->Find("features");
-  if (features == nullptr || !features->is_array()) {
-    return InvalidArgumentError(dataset + ": FeatureCollection without a 'features' array");
-  }
+struct OsmGeoJsonReader::Impl {
   Hull extent;
-  for (const json::Value& f : features->as_array()) {
-    const json::Value* g = f.Find("geometry");
-    if (g != nullptr && g->is_object() && g->Find("coordinates") != nullptr) {
-      CollectExtent(*g->Find("coordinates"), &extent);
-    }
-  }
-  extent.Build();
-  // Building outlines first: party walls are only known from both neighbours.
   BlockIndex blocks;
-  for (const json::Value& f : features->as_array()) {
-    const json::Value* props = f.Find("properties");
-    const json::Value* g = f.Find("geometry");
-    if (props == nullptr || g == nullptr || !g->is_object()) continue;
-    const json::Value* b = props->Find("building");
-    const json::Value* type = g->Find("type");
-    const json::Value* coords = g->Find("coordinates");
-    if (b == nullptr || !b->is_string() || b->as_string() == "no" || type == nullptr ||
-        !type->is_string() || coords == nullptr) {
-      continue;
-    }
-    if (type->as_string() != "Polygon" && type->as_string() != "MultiPolygon") continue;
-    std::vector<std::vector<std::vector<LatLon>>> polygons;
-    if (!ReadPolygons(type->as_string(), *coords, &polygons).ok()) continue;
-    for (const auto& poly : polygons) {
-      for (const auto& ring : poly) {
-        const std::vector<LatLon> r = NormaliseRing(ring);
-        if (r.size() >= 3) blocks.AddRing(r);
-      }
+  std::unique_ptr<OsmFeatureReader> reader;
+};
+
+OsmGeoJsonReader::OsmGeoJsonReader(const std::string& dataset, const ImportOptions& options)
+    : dataset_(dataset), options_(options), impl_(std::make_unique<Impl>()) {}
+
+OsmGeoJsonReader::~OsmGeoJsonReader() = default;
+
+void OsmGeoJsonReader::Survey(const json::Value& f) {
+  RL_CHECK(impl_->reader == nullptr);  // Pass 1 comes before pass 2.
+  const json::Value* g = f.Find("geometry");
+  if (g != nullptr && g->is_object() && g->Find("coordinates") != nullptr) {
+    CollectExtent(*g->Find("coordinates"), &impl_->extent);
+  }
+  // Building outlines: party walls are only known from both neighbours.
+  const json::Value* props = f.Find("properties");
+  if (props == nullptr || g == nullptr || !g->is_object()) return;
+  const json::Value* b = props->Find("building");
+  const json::Value* type = g->Find("type");
+  const json::Value* coords = g->Find("coordinates");
+  if (b == nullptr || !b->is_string() || b->as_string() == "no" || type == nullptr ||
+      !type->is_string() || coords == nullptr) {
+    return;
+  }
+  if (type->as_string() != "Polygon" && type->as_string() != "MultiPolygon") return;
+  std::vector<std::vector<std::vector<LatLon>>> polygons;
+  if (!ReadPolygons(type->as_string(), *coords, &polygons).ok()) return;
+  for (const auto& poly : polygons) {
+    for (const auto& ring : poly) {
+      const std::vector<LatLon> r = NormaliseRing(ring);
+      if (r.size() >= 3) impl_->blocks.AddRing(r);
     }
   }
-  ParsedMap out;
-  out.format = ImportFormat::kOsmGeoJson;
-  OsmGeoJsonReader reader(dataset, options, blocks, &out);
-  const auto& list = features->as_array();
-  for (size_t i = 0; i < list.size(); ++i) {
-    if (!list[i].is_object()) {
-      reader.Skip("feature " + std::to_string(i), "not a JSON object");
-      continue;
-    }
-    reader.Feature(i, list[i], extent);
+}
+
+void OsmGeoJsonReader::Read(size_t index, const json::Value& f, ParsedMap* out) {
+  if (impl_->reader == nullptr) {
+    impl_->extent.Build();
+    impl_->reader = std::make_unique<OsmFeatureReader>(dataset_, options_, impl_->blocks);
   }
-  return out;
+  if (!f.is_object()) {
+    out->skipped.push_back(SkippedFeature{"feature " + std::to_string(index), "not a JSON object"});
+    return;
+  }
+  impl_->reader->Feature(index, f, impl_->extent, out);
 }
 
 }  // namespace rl::mapdb

@@ -87,7 +87,20 @@ int RunImportCommand(int argc, const char* const* argv) {
                    p.landmarks_total > 0 ? 100.0 * p.landmarks_written / p.landmarks_total : 100.0, s);
     };
   }
-  if (!quiet) std::fprintf(stderr, "importing %s into %s\n", file.c_str(), db.c_str());
+  if (!quiet) {
+    // Reading a GeoJSON file: at most one line a second, and the end of each pass.
+    auto last_read_line_s = std::make_shared<double>(-1.0);
+    options.read_progress = [start, last_read_line_s](const ImportReadProgress& p) {
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (!p.done && *last_read_line_s >= 0.0 && s - *last_read_line_s < 1.0) return;
+      *last_read_line_s = s;
+      std::fprintf(stderr, "  reading%s: %.1f/%.1f MB, %lld features%s (%.0f%%, %.1f s)\n",
+                   p.pass == 2 ? " (pass 2)" : "", p.bytes_read / 1e6, p.bytes_total / 1e6,
+                   static_cast<long long>(p.features_read), p.done ? ", done" : "",
+                   p.bytes_total > 0 ? 100.0 * p.bytes_read / p.bytes_total : 100.0, s);
+    };
+    std::fprintf(stderr, "importing %s into %s\n", file.c_str(), db.c_str());
+  }
   StatusOr<ImportReport> report = ImportMapFile(file, store->get(), options);
   if (!report.ok()) {
     std::fprintf(stderr, "error: %s\n", report.status().ToString().c_str());
