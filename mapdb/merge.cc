@@ -39,6 +39,12 @@ Eigen::Matrix2d Cov(const Statement* s, int col) {
   return c;
 }
 
+// A record's covariance as the fusion uses it: the reported one (estimate + pose) plus the model
+// error the vehicles' estimates do not state (MergeOptions::observation_model_sigma_m).
+Eigen::Matrix2d RecordCov(const Statement* s, int col, double model_sigma_m) {
+  return Cov(s, col) + model_sigma_m * model_sigma_m * Eigen::Matrix2d::Identity();
+}
+
 Eigen::Matrix2d Floor(const Eigen::Matrix2d& cov, double min_sigma_m) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
   Eigen::Vector2d ev = es.eigenvalues().cwiseMax(min_sigma_m * min_sigma_m);
@@ -132,6 +138,65 @@ class Merger {
     return out;
   }
 
+  // Step 1b: open pole and tree candidates within existing_landmark_radius_m of an active landmark
+  // of their class are that landmark, seen by a vehicle that did not associate it (a landmark
+  // moved by about a metre lies at the edge of the vehicles' association gate): each becomes an
+  // observation of the nearest such landmark (a fleet_observations row with the candidate's
+  // batch, position, covariance and detections), so that fusion sees it (move or refine). The
+  // candidate is marked absorbed. Corners are only marked: building outlines have vertices closer
+  // than the radius, so a corner candidate there may be a vertex the map lacks. Returns the
+  // landmarks that got observations.
+  StatusOr<std::vector<int64_t>> AbsorbCandidates() {
+    if (!o_.fuse_absorbed_candidates) return std::vector<int64_t>{};
+    RL_ASSIGN_OR_RETURN(Statement * s, c_->Prepare(
+        "SELECT id, batch_seq, class, lat_deg, lon_deg, cov_ee_m2, cov_en_m2, cov_nn_m2, "
+        "num_detections, first_seen_unix_s FROM fleet_candidates WHERE change_id IS NULL "
+        "AND class IN (?1, ?2) ORDER BY id"));
+    s->Bind(1, static_cast<int64_t>(LandmarkClass::kPole)).Bind(2, static_cast<int64_t>(LandmarkClass::kTree));
+    std::vector<ObsRow> rows;
+    while (true) {
+      RL_ASSIGN_OR_RETURN(const bool r, s->Step());
+      if (!r) break;
+      ObsRow o;
+      o.id = s->Int(0);
+      o.batch_seq = s->Int(1);
+      o.landmark_class = static_cast<int>(s->Int(2));
+      o.position = LatLon{s->Double(3), s->Double(4)};
+      o.cov = Cov(s, 5);
+      o.detections = s->Int(8);
+      o.first_seen = o.last_seen = s->Double(9);
+      rows.push_back(std::move(o));
+    }
+    RL_ASSIGN_OR_RETURN(Statement * ins, c_->Prepare(
+        "INSERT INTO fleet_observations (batch_seq, landmark_id, lat_deg, lon_deg, cov_ee_m2, "
+        "cov_en_m2, cov_nn_m2, num_detections, first_seen_unix_s, last_seen_unix_s, change_id) "
+        "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?9, NULL)"));
+    std::set<int64_t> touched;
+    std::vector<int64_t> absorbed;
+    for (const ObsRow& r : rows) {
+      RL_ASSIGN_OR_RETURN(const std::optional<Landmark> near,
+                          NearestActivePoint(static_cast<LandmarkClass>(r.landmark_class), r.position,
+                                             o_.existing_landmark_radius_m));
+      if (!near) continue;
+      ins->Reset()
+          .Bind(1, r.batch_seq)
+          .Bind(2, near->id.value())
+          .Bind(3, r.position.lat_deg)
+          .Bind(4, r.position.lon_deg)
+          .Bind(5, r.cov(0, 0))
+          .Bind(6, r.cov(0, 1))
+          .Bind(7, r.cov(1, 1))
+          .Bind(8, r.detections)
+          .Bind(9, r.first_seen);
+      RL_RETURN_IF_ERROR(ins->Run());
+      absorbed.push_back(r.id);
+      touched.insert(near->id.value());
+    }
+    report_->candidates_absorbed += static_cast<int64_t>(absorbed.size());
+    RL_RETURN_IF_ERROR(SetChangeId(c_, "fleet_candidates", absorbed, kAbsorbed));
+    return std::vector<int64_t>(touched.begin(), touched.end());
+  }
+
   Status MergeLandmarks(const std::vector<int64_t>& ids, std::vector<int64_t>* auto_apply) {
     for (int64_t id : ids) RL_RETURN_IF_ERROR(MergeLandmark(id, auto_apply));
     return Status::Ok();
@@ -163,7 +228,7 @@ class Merger {
       o.id = s->Int(0);
       o.batch_seq = s->Int(1);
       o.position = LatLon{s->Double(2), s->Double(3)};
-      o.cov = Cov(s, 4);
+      o.cov = RecordCov(s, 4, o_.observation_model_sigma_m);
       o.detections = s->Int(7);
       o.first_seen = s->Double(8);
       o.last_seen = s->Double(9);
@@ -364,7 +429,7 @@ class Merger {
       o.id = s->Int(0);
       o.batch_seq = s->Int(1);
       o.position = LatLon{s->Double(2), s->Double(3)};
-      o.cov = Cov(s, 4);
+      o.cov = RecordCov(s, 4, o_.observation_model_sigma_m);
       o.detections = s->Int(7);
       o.first_seen = o.last_seen = s->Double(8);
       o.drive_id = std::string(s->Text(9));
@@ -627,7 +692,7 @@ class Merger {
       o.id = s->Int(0);
       o.batch_seq = s->Int(1);
       o.position = LatLon{s->Double(2), s->Double(3)};
-      o.cov = Cov(s, 4);
+      o.cov = RecordCov(s, 4, o_.observation_model_sigma_m);
       o.detections = s->Int(7);
       o.first_seen = o.last_seen = s->Double(8);
       o.drive_id = std::string(s->Text(9));
@@ -658,6 +723,23 @@ class Merger {
     q.classes = {cls};
     q.max_results = 64;
     return map_.QueryLandmarks(q);
+  }
+
+  // The nearest active point landmark of class `cls` within `r_m` of `p`.
+  StatusOr<std::optional<Landmark>> NearestActivePoint(LandmarkClass cls, const LatLon& p, double r_m) {
+    const LocalEnFrame frame(p);
+    RL_ASSIGN_OR_RETURN(const LandmarkList list, QueryAround(cls, frame, r_m));
+    std::optional<Landmark> best;
+    double best_m = r_m;
+    for (const Landmark& l : list.landmarks) {
+      if (l.geometry_wgs84.size() != 1 || l.state != LandmarkState::kActive) continue;
+      const double d = frame.ToEn(l.geometry_wgs84[0]).norm();
+      if (d <= best_m) {
+        best = l;
+        best_m = d;
+      }
+    }
+    return best;
   }
 
   StatusOr<bool> NearActiveLandmark(LandmarkClass cls, const LatLon& p, const LocalEnFrame& frame) {
@@ -728,7 +810,12 @@ StatusOr<MergeReport> RunMerge(MapStore& map, ObservationStore& fleet, ReviewSto
   std::vector<int64_t> touched;
   RL_RETURN_IF_ERROR(in_transaction([&](Connection*, Merger& m) -> Status {
     RL_ASSIGN_OR_RETURN(cursors, m.Cursors());
+    if (cursors.second <= cursors.first) return Status::Ok();
+    RL_ASSIGN_OR_RETURN(const std::vector<int64_t> absorbed_into, m.AbsorbCandidates());
     RL_ASSIGN_OR_RETURN(touched, m.Touched(cursors.first, cursors.second));
+    touched.insert(touched.end(), absorbed_into.begin(), absorbed_into.end());
+    std::sort(touched.begin(), touched.end());
+    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
     return Status::Ok();
   }));
   std::vector<int64_t> auto_apply;

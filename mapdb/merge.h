@@ -30,6 +30,10 @@ struct MergeOptions {
   // A candidate this close to an active landmark of its class is that landmark (an association
   // the vehicle missed), not a new one.
   double existing_landmark_radius_m = 1.0;
+  // Such a pole or tree candidate is fused as an observation of that landmark (so that a landmark
+  // moved by less than about 1 m, at the edge of the vehicles' association gate, is moved or
+  // refined from its candidates). false: it is only marked absorbed.
+  bool fuse_absorbed_candidates = true;
   // A new-landmark cluster within this radius of an active landmark of its class that drives
   // missed where the map has it (negative evidence from at least min_moved_negative_drives
   // drives since it was last seen; poles and trees also when none of the cluster's drives
@@ -43,6 +47,12 @@ struct MergeOptions {
   double retire_below_probability = 0.05;
   int min_negative_drives = 3;
   double min_unseen_span_s = 3600.0;
+  // Added in quadrature (per axis, m) to the covariance of every associated or candidate record
+  // before fusion: the vehicles' estimates state less uncertainty than they have (fleet
+  // experiment, mapdb/README.md "Covariance honesty": reported sigma 0.034 m per axis, actual
+  // 0.08-0.09 m; without it 22-30 % of the records fall outside the 99.9 % gate and the prior
+  // hardly counts). Larger: the prior map and the robust loss weigh more; 0: as reported.
+  double observation_model_sigma_m = 0.08;
   // Floor of a fused landmark's 1-sigma position uncertainty (model error), m.
   double min_sigma_m = 0.02;
   std::string author = "fleet-merge";

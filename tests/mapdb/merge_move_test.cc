@@ -125,6 +125,39 @@ TEST_F(MergeMoveTest, CandidatesNextToALandmarkTheirDrivesAssociatedAreAnAdditio
   EXPECT_EQ(pending[0].kind(), proto::v1::CHANGE_KIND_ADD);
 }
 
+// Moved by 0.8 m: the vehicles report candidates within existing_landmark_radius_m of the old
+// place (absorbed); fused as observations of the landmark they agree on an offset far beyond its
+// sigma, so the landmark is moved (not left in place, not refined half-way).
+void CandidatesAt08m(testing::FleetMap* map, ReviewStore* review, const MergeOptions& options) {
+  for (int d = 0; d < 3; ++d) {
+    auto b = MakeBatch("m" + std::to_string(d), "drive-" + std::to_string(d), "car-" + std::to_string(d),
+                       3600.0 * d);
+    AddCandidate(&b, "c", proto::v1::LANDMARK_CLASS_TREE, Offset(kCentre, 0.8 + 0.02 * d, 0.01 * d), 0.05,
+                 kT0 + 3600.0 * d);
+    ASSERT_TRUE(map->fleet->Ingest(b, "car", kT0).ok());
+    ASSERT_TRUE(RunMerge(*map->store, *map->fleet, *review, options, kT0).ok());
+  }
+}
+
+TEST_F(MergeMoveTest, AbsorbedCandidatesAgreeingOnAnOffsetMoveTheLandmark) {
+  CandidatesAt08m(&map_, review_.get(), options_);
+  const auto pending = Pending();
+  ASSERT_EQ(pending.size(), 1u);
+  EXPECT_EQ(pending[0].kind(), proto::v1::CHANGE_KIND_MOVE);
+  EXPECT_EQ(pending[0].landmark_id(), map_.ids[0].value());
+  EXPECT_GE(pending[0].evidence().drive_count(), 2);
+  ASSERT_TRUE(review_->Approve(pending[0].id(), "alice", "moved", kT0).ok());
+  const StatusOr<Landmark> moved = map_.store->GetLandmark(map_.ids[0]);
+  ASSERT_TRUE(moved.ok());
+  EXPECT_LT(testing::DistanceM(moved->geometry_wgs84[0], Offset(kCentre, 0.82, 0.01)), 0.05);
+}
+
+TEST_F(MergeMoveTest, WithoutFusingAbsorbedCandidatesALandmarkMovedBelowAMetreStays) {
+  options_.fuse_absorbed_candidates = false;
+  CandidatesAt08m(&map_, review_.get(), options_);
+  EXPECT_TRUE(Pending().empty());
+}
+
 TEST_F(MergeMoveTest, WithTheSearchOffMissedLandmarksAreRetiredAndTheCandidatesAdded) {
   options_.moved_search_radius_m = 0.0;
   ThreeDrives(0, /*missed=*/true);

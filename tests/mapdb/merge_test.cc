@@ -133,6 +133,22 @@ class MergeEngineTest : public ::testing::Test {
 
   LatLon PositionOf(int i) const { return Offset(kCentre, 20.0 * i, 0.0); }
 
+  // Five drives associate the four poles at their true place with errors of 0.09 m per axis and
+  // a reported sigma of 0.03 m.
+  void IngestOverconfidentDrives() {
+    std::mt19937 rng(11);
+    std::normal_distribution<double> noise(0.0, 0.09);
+    for (int d = 0; d < 5; ++d) {
+      auto b = MakeBatch("h" + std::to_string(d), "drive-" + std::to_string(d), "car-" + std::to_string(d),
+                         3600.0 * d);
+      for (int i = 0; i < 4; ++i) {
+        const double east_m = noise(rng), north_m = noise(rng);
+        AddAssociated(&b, map_.ids[i], Offset(PositionOf(i), east_m, north_m), 0.03, kT0 + 3600.0 * d);
+      }
+      Ingest(b);
+    }
+  }
+
   void Ingest(const proto::v1::ObservationBatch& b) {
     const StatusOr<IngestResult> r = map_.fleet->Ingest(b, "car", kT0);
     ASSERT_TRUE(r.ok()) << r.status().ToString();
@@ -212,9 +228,14 @@ TEST_F(MergeEngineTest, CandidatesOfTwoDrivesOrNearAnExistingLandmarkAddNothing)
     Ingest(b);
   }
   const MergeReport r = Merge();
-  EXPECT_EQ(r.proposals_created, 0);
   EXPECT_EQ(r.candidates_absorbed, 4);
-  EXPECT_TRUE(Changes(proto::v1::CHANGE_STATUS_PENDING).empty());
+  // No addition: the four candidates are observations of pole 1 (0.4 m off, within its 0.3 m
+  // sigma: a refinement, pending since it moves the pole more than 0.1 m).
+  const auto pending = Changes(proto::v1::CHANGE_STATUS_PENDING);
+  ASSERT_EQ(pending.size(), 1u);
+  EXPECT_EQ(pending[0].kind(), proto::v1::CHANGE_KIND_REFINE);
+  EXPECT_EQ(pending[0].landmark_id(), map_.ids[1].value());
+  EXPECT_EQ(pending[0].evidence().drive_count(), 4);
 }
 
 TEST_F(MergeEngineTest, NegativeEvidenceRetiresAfterPersistenceAndReview) {
@@ -265,6 +286,35 @@ TEST_F(MergeEngineTest, OccludedOrReobservedLandmarksAreNotRetired) {
   for (int i = 0; i < 4; ++i) {
     EXPECT_EQ(map_.store->GetLandmark(map_.ids[i])->state, LandmarkState::kActive) << i;
   }
+}
+
+// Estimates that claim 0.03 m but are 0.09 m off per axis (as the fleet experiment's, mapdb/
+// README.md "Covariance honesty"): with observation_model_sigma_m every drive's record is an
+// inlier; with the covariances as reported, the 99.9 % gate drops a good share of them.
+
+// The drives behind all changes (each counts only its inliers' drives).
+int64_t DrivesBehindChanges(ReviewStore& review) {
+  const StatusOr<proto::v1::ChangeList> list = review.List(ChangeFilter{});
+  EXPECT_TRUE(list.ok());
+  int64_t drives = 0;
+  if (list.ok()) {
+    for (const auto& c : list->changes()) drives += c.evidence().drive_count();
+  }
+  return drives;
+}
+
+TEST_F(MergeEngineTest, OverconfidentEstimatesKeepEveryDriveWithTheModelError) {
+  IngestOverconfidentDrives();
+  options_.observation_model_sigma_m = 0.08;
+  Merge();
+  EXPECT_EQ(DrivesBehindChanges(*review_), 20);  // 4 poles x 5 drives.
+}
+
+TEST_F(MergeEngineTest, OverconfidentEstimatesAsReportedLoseDrivesToTheGate) {
+  IngestOverconfidentDrives();
+  options_.observation_model_sigma_m = 0.0;
+  Merge();
+  EXPECT_LE(DrivesBehindChanges(*review_), 17);
 }
 
 TEST_F(MergeEngineTest, SmallRefinementsApplyAutomaticallyAndMovesWaitForReview) {
