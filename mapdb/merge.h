@@ -44,8 +44,10 @@ struct MergeOptions {
   double moved_search_radius_m = 3.5;
   int min_moved_negative_drives = 1;
   // Retirement: P(exists) below this, misses from this many drives, spread over this long.
+  // min_negative_drives is a floor only: PersistenceOptions::max_drop_per_drive already keeps one
+  // drive from retiring anything and sets how many strong-miss drives the probability needs (2).
   double retire_below_probability = 0.05;
-  int min_negative_drives = 3;
+  int min_negative_drives = 2;
   double min_unseen_span_s = 3600.0;
   // Added in quadrature (per axis, m) to the covariance of every associated or candidate record
   // before fusion: the vehicles' estimates state less uncertainty than they have (fleet

@@ -91,10 +91,19 @@ TEST(MergeMath, PersistenceNeedsSeveralDrivesAndResetsOnASighting) {
   EXPECT_EQ(three.negative_drives, 3);
   EXPECT_LT(three.p_exists, 0.05);
   EXPECT_NEAR(three.unseen_span_s, 7210.0, 1e-6);
+  // Two drives with strong misses suffice (cap 3.5 per drive: 2.94 - 7 < logit(0.05)); with the
+  // former cap of 2 (q = 13 %) they left P(exists) at 0.26.
+  const std::vector<MissRecord> two(misses.begin(), misses.begin() + 4);
+  const PersistenceResult two_drives = EvaluatePersistence(seen, two);
+  EXPECT_EQ(two_drives.negative_drives, 2);
+  EXPECT_LT(two_drives.p_exists, 0.05);
+  PersistenceOptions cap2;
+  cap2.max_drop_per_drive = 2.0;
+  EXPECT_GT(EvaluatePersistence(seen, two, cap2).p_exists, 0.2);
   // Many misses of one drive are capped: one drive alone cannot retire.
   std::vector<MissRecord> one_drive;
   for (int i = 0; i < 50; ++i) one_drive.push_back({"drive-0", seen + 10.0 * (i + 1), 5.0});
-  EXPECT_GT(EvaluatePersistence(seen, one_drive).p_exists, 0.5);
+  EXPECT_GT(EvaluatePersistence(seen, one_drive).p_exists, 0.3);  // logit^-1(2.94 - 3.5) = 0.36.
   // A sighting after the misses: nothing counts.
   const PersistenceResult reset = EvaluatePersistence(seen + 1e6, misses);
   EXPECT_EQ(reset.negative_drives, 0);
@@ -250,7 +259,7 @@ TEST_F(MergeEngineTest, NegativeEvidenceRetiresAfterPersistenceAndReview) {
     const bool has_retire = std::any_of(pending.begin(), pending.end(), [](const auto& c) {
       return c.kind() == proto::v1::CHANGE_KIND_RETIRE;
     });
-    EXPECT_EQ(has_retire, d == 2) << "after drive " << d;
+    EXPECT_EQ(has_retire, d >= 1) << "after drive " << d;  // Two drives (PersistenceOptions).
   }
   const auto pending = Changes(proto::v1::CHANGE_STATUS_PENDING);
   ASSERT_EQ(pending.size(), 1u);
