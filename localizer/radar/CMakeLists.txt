@@ -10,6 +10,7 @@ add_library(rl_radar
   # Landmark features (Sec. III-C): aggregation, OPTICS, line MSAC.
   aggregation.cc
   optics.cc
+  optics_kd_tree.cc
   line_msac.cc
   features.cc
   features_corners.cc

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "localizer/radar/features_cell_grid.h"
+#include "localizer/radar/optics_neighbourhoods.h"
 
 namespace rl::radar {
 
@@ -26,24 +27,17 @@ double Around15(double x) {
   return std::nearbyint(scaled) / 1e15;
 }
 
-// Epsilon-neighbourhoods of all points: the neighbours of i are index[begin[i] .. end[i]) with
-// their squared distances (the point itself included). Rows are stored in the order in which
-// the queries ran, not by point index.
-struct Neighbourhoods {
-  std::vector<int> begin, end;
-  // Sized for the candidates (an upper bound of the neighbours) and left uninitialised beyond the
-  // rows: the filter writes every candidate before it knows whether it is a neighbour.
-  std::unique_ptr<int[]> index;
-  std::unique_ptr<double[]> distance2_m2;
-  int num_pairs = 0;
-};
+}  // namespace
+
+namespace optics_internal {
 
 // The epsilon-neighbourhoods from a grid of cells of side radius_m / 2: the points of one cell
 // have all their neighbours in the 5 x 5 cells around it, i.e. in five contiguous row ranges of
 // the cell-sorted points, which each point of the cell filters by its exact distance. (A CGAL
 // Kd_tree with one box query per cell gave the same neighbourhoods; building the tree was about
-// 30 % of the instructions of a whole feature extraction, localizer/radar/README.md.)
-Neighbourhoods RangeQueries(const std::vector<Eigen::Vector2d>& points, double radius_m) {
+// 30 % of the instructions of a whole feature extraction, localizer/radar/README.md; it remains
+// as OpticsOptions::NeighbourIndex::kCgalKdTree, optics_kd_tree.cc.)
+Neighbourhoods GridNeighbourhoods(const std::vector<Eigen::Vector2d>& points, double radius_m) {
   const int n = static_cast<int>(points.size());
   // The cells are a hair larger than radius_m / 2 so that rounding in floor(x / cell) cannot put
   // a neighbour at exactly radius_m three cells away.
@@ -118,6 +112,10 @@ Neighbourhoods RangeQueries(const std::vector<Eigen::Vector2d>& points, double r
   nb.num_pairs = static_cast<int>(used);
   return nb;
 }
+
+}  // namespace optics_internal
+
+namespace {
 
 // The OPTICS seed list: a binary min-heap of point indices ordered by (key[i], i), with each
 // point's heap position so that a lowered key moves its entry up instead of adding a new one (the
@@ -212,7 +210,10 @@ OpticsResult ComputeOptics(const std::vector<Eigen::Vector2d>& points, const Opt
   result.ordering.reserve(n);
   if (n == 0) return result;
 
-  const Neighbourhoods nb = RangeQueries(points, options.max_eps_m);
+  const optics_internal::Neighbourhoods nb =
+      options.neighbour_index == OpticsOptions::NeighbourIndex::kCgalKdTree
+          ? optics_internal::KdTreeNeighbourhoods(points, options.max_eps_m)
+          : optics_internal::GridNeighbourhoods(points, options.max_eps_m);
   result.num_neighbour_pairs = nb.num_pairs;
 
   // Core distances: the min_samples-th smallest distance of the eps-neighbourhood (the point

@@ -31,6 +31,12 @@ struct OpticsOptions {
   // Radius of the neighbourhood queries (m). Reachability beyond it is infinite. Larger costs
   // time (more neighbours per query); smaller cuts sparse clusters into noise.
   double max_eps_m = 1.0;
+  // Spatial index of the epsilon-neighbourhood queries. Both give the same neighbourhoods and
+  // hence the same result (radar_optics_test): kCellGrid, a grid of max_eps/2 cells sorted once
+  // (features_cell_grid.h); kCgalKdTree, a CGAL Kd_tree with one box query per cell, whose build
+  // alone costs about as much as the grid's queries (localizer/radar/README.md).
+  enum class NeighbourIndex { kCellGrid, kCgalKdTree };
+  NeighbourIndex neighbour_index = NeighbourIndex::kCellGrid;
 
   Status Validate() const;
 };
@@ -49,7 +55,7 @@ struct OpticsResult {
 // OPTICS on 2D points (any metric frame). The epsilon-neighbourhood queries run on a sorted grid
 // of max_eps/2 cells (features_cell_grid.h): the 5 x 5 cells around a point's cell, filtered by
 // exact distance per point (this replaced a CGAL Kd_tree whose build cost more than the queries;
-// the neighbourhoods are the same). The core distance is the min_samples-th smallest distance of
+// the neighbourhoods are the same, and the Kd_tree remains as OpticsOptions::neighbour_index). The core distance is the min_samples-th smallest distance of
 // the same neighbourhood (the kNN distance whenever it is within max_eps).
 OpticsResult ComputeOptics(const std::vector<Eigen::Vector2d>& points, const OpticsOptions& options);
 

@@ -3,11 +3,16 @@
 // The window is the one with the most static detections of a real drive (default: RadarScenes
 // seq. 105 under ../shared/data; RL_FEATURES_BENCH_DRIVE overrides); its points are also written
 // to a CSV and timed with scikit-learn's OPTICS (tests/localizer/radar/optics_timing.py, same
-// min_samples and max_eps), and the ratio is printed after the Google Benchmark table.
+// min_samples and max_eps), and the ratio is printed after the Google Benchmark table. Last, every
+// window of the drive goes through ExtractFeatures (with RCS, scans and sensors, as the
+// `localizer features` command), and the distribution of the thread CPU time per window is
+// printed (median, p99, max, best of 3 runs per window).
 //
 //   build/bin/features_bench [--benchmark_filter=...]
 
+#include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -25,6 +30,10 @@
 namespace {
 
 struct Window {
+  rl::DriveInfo info;
+  std::vector<rl::RadarScan> scans;
+  rl::radar::MotionStream motion;
+  std::vector<rl::Timestamp> ends;
   std::string drive;
   double t_end = 0.0;
   std::vector<Eigen::Vector2d> points;
@@ -49,6 +58,9 @@ Window& TheWindow() {
     }
     const rl::radar::MotionStream motion = rl::radar::MotionStream::FromTruth(*truth);
     const rl::radar::AggregationOptions options;
+    out.info = log->info();
+    out.motion = motion;
+    out.ends = rl::radar::WindowEnds(scans->front().t, scans->back().t, options);
     size_t best = 0;
     for (rl::Timestamp t : rl::radar::WindowEnds(scans->front().t, scans->back().t, options)) {
       const auto window = rl::radar::AggregateWindow(*scans, log->info(), motion, t, options);
@@ -60,6 +72,7 @@ Window& TheWindow() {
       out.sigma.clear();
       for (int i : index) out.sigma.push_back(window.points[i].position_sigma_m);
     }
+    out.scans = std::move(*scans);
     return out;
   }();
   return w;
@@ -72,6 +85,15 @@ void BM_Optics(benchmark::State& state) {
   state.counters["points"] = static_cast<double>(w.points.size());
 }
 BENCHMARK(BM_Optics)->Unit(benchmark::kMillisecond);
+
+// The same on the CGAL Kd_tree index (OpticsOptions::NeighbourIndex::kCgalKdTree).
+void BM_OpticsCgalKdTree(benchmark::State& state) {
+  const Window& w = TheWindow();
+  rl::radar::OpticsOptions options;
+  options.neighbour_index = rl::radar::OpticsOptions::NeighbourIndex::kCgalKdTree;
+  for (auto _ : state) benchmark::DoNotOptimize(rl::radar::ComputeOptics(w.points, options));
+}
+BENCHMARK(BM_OpticsCgalKdTree)->Unit(benchmark::kMillisecond);
 
 void BM_OpticsAndXi(benchmark::State& state) {
   const Window& w = TheWindow();
@@ -140,6 +162,46 @@ void CompareWithScikitLearn() {
   std::remove(csv.c_str());
 }
 
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+// ExtractFeatures on every window of the drive: thread CPU time per window (best of 3 runs).
+void TimeAllWindows() {
+  const Window& w = TheWindow();
+  const rl::radar::AggregationOptions aggregation;
+  const rl::radar::FeatureOptions options;
+  std::vector<std::pair<double, int>> ms_and_points;
+  int num_points = 0, num_lines = 0;
+  for (rl::Timestamp t : w.ends) {
+    const auto window = rl::radar::AggregateWindow(w.scans, w.info, w.motion, t, aggregation);
+    if (window.num_static == 0) continue;
+    double best_ms = 1e300;
+    rl::radar::FeatureExtraction x;
+    for (int run = 0; run < 3; ++run) {
+      const double start = ThreadCpuMs();
+      x = rl::radar::ExtractFeatures(window, options);
+      best_ms = std::min(best_ms, ThreadCpuMs() - start);
+    }
+    num_points += x.num_point_features;
+    num_lines += x.num_line_features;
+    ms_and_points.emplace_back(best_ms, window.num_static);
+  }
+  if (ms_and_points.empty()) return;
+  std::vector<std::pair<double, int>> sorted = ms_and_points;
+  std::sort(sorted.begin(), sorted.end());
+  const auto at = [&](double q) { return sorted[std::min(sorted.size() - 1, static_cast<size_t>(q * sorted.size()))]; };
+  double mean_ms = 0.0;
+  for (const auto& [ms, unused] : sorted) mean_ms += ms;
+  mean_ms /= sorted.size();
+  std::printf("\nExtractFeatures on all %zu windows (thread CPU, best of 3 per window; %d point, %d line features):\n",
+              sorted.size(), num_points, num_lines);
+  std::printf("  mean %.2f ms, median %.2f ms, p99 %.2f ms, max %.2f ms (%d static points)\n", mean_ms,
+              at(0.5).first, at(0.99).first, sorted.back().first, sorted.back().second);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -148,6 +210,7 @@ int main(int argc, char** argv) {
   std::printf("Window: %zu static points\n", TheWindow().points.size());
   benchmark::RunSpecifiedBenchmarks();
   CompareWithScikitLearn();
+  TimeAllWindows();
   benchmark::Shutdown();
   return 0;
 }

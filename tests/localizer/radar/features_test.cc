@@ -256,6 +256,16 @@ TEST(Features, OpticsAgreesWithScikitLearnOnARadarScenesWindow) {
   EXPECT_GT(window.num_moving, 0);
   const OpticsOptions options;
   ExpectOpticsMatchesScikitLearn(points, options.min_samples, options.max_eps_m, XiOptions{}.xi);
+  // The CGAL Kd_tree index gives the same result on the real window, bit for bit.
+  OpticsOptions kd_tree = options;
+  kd_tree.neighbour_index = OpticsOptions::NeighbourIndex::kCgalKdTree;
+  const OpticsResult a = ComputeOptics(points, options);
+  const OpticsResult b = ComputeOptics(points, kd_tree);
+  EXPECT_EQ(a.ordering, b.ordering);
+  EXPECT_EQ(a.reachability_m, b.reachability_m);
+  EXPECT_EQ(a.core_distance_m, b.core_distance_m);
+  EXPECT_EQ(a.predecessor, b.predecessor);
+  EXPECT_EQ(a.num_neighbour_pairs, b.num_neighbour_pairs);
 }
 
 }  // namespace

@@ -122,6 +122,46 @@ TEST(Optics, GridNeighbourhoodsEqualBruteForce) {
   EXPECT_EQ(nan_optics.ordering.size(), with_nan.size());
 }
 
+// The CGAL Kd_tree index gives the grid's result exactly: ordering, reachability, core distances,
+// predecessors and neighbour pairs, on blobs of different density with clutter, a lattice with
+// pairs at exactly max_eps, negative and far coordinates, a NaN point, and several radii.
+TEST(Optics, CgalKdTreeIndexGivesTheGridResultExactly) {
+  std::vector<Eigen::Vector2d> points;
+  for (int i = -3; i <= 3; ++i) {
+    for (int j = -3; j <= 3; ++j) points.emplace_back(1.0 * i, 1.0 * j);
+  }
+  std::mt19937 rng(11);
+  std::normal_distribution<double> tight(0.0, 0.15), wide(0.0, 0.8);
+  std::uniform_real_distribution<double> clutter(-40.0, 40.0);
+  for (int i = 0; i < 200; ++i) points.emplace_back(12.0 + tight(rng), -7.0 + tight(rng));
+  for (int i = 0; i < 300; ++i) points.emplace_back(-20.0 + wide(rng), 5.0 + wide(rng));
+  for (int i = 0; i < 400; ++i) points.emplace_back(clutter(rng), clutter(rng));
+  points.emplace_back(1e7, -1e7);
+  points.emplace_back(1e7 + 0.5, -1e7);
+  points.emplace_back(std::nan(""), 3.0);
+  for (const double eps : {0.5, 1.0, 2.5}) {
+    for (const int min_samples : {3, 5}) {
+      OpticsOptions grid;
+      grid.max_eps_m = eps;
+      grid.min_samples = min_samples;
+      OpticsOptions kd_tree = grid;
+      kd_tree.neighbour_index = OpticsOptions::NeighbourIndex::kCgalKdTree;
+      const OpticsResult a = ComputeOptics(points, grid);
+      const OpticsResult b = ComputeOptics(points, kd_tree);
+      EXPECT_EQ(a.ordering, b.ordering) << eps << " " << min_samples;
+      EXPECT_EQ(a.predecessor, b.predecessor) << eps << " " << min_samples;
+      EXPECT_EQ(a.num_neighbour_pairs, b.num_neighbour_pairs) << eps << " " << min_samples;
+      EXPECT_GT(a.num_neighbour_pairs, static_cast<int>(points.size()));
+      ASSERT_EQ(a.reachability_m.size(), b.reachability_m.size());
+      for (size_t i = 0; i < points.size(); ++i) {
+        // Bit-identical (both infinite where undefined).
+        EXPECT_EQ(a.reachability_m[i], b.reachability_m[i]) << i;
+        EXPECT_EQ(a.core_distance_m[i], b.core_distance_m[i]) << i;
+      }
+    }
+  }
+}
+
 TEST(Optics, IsolatedPointsAreUnreachableAndNotCore) {
   const std::vector<Eigen::Vector2d> points = {{0, 0}, {10, 0}, {20, 0}};
   const OpticsResult optics = ComputeOptics(points, OpticsOptions{});
