@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <set>
 #include <string>
@@ -108,8 +109,65 @@ struct Equation {
 //   v^D_j -> v^D_j - Delta v_j,  M_j -> M_j^{T_odo} (azimuths + Delta psi_j),
 //   Delta v_j = M_j S_j x(T_j) - M_j^{T_odo} S_j x(T_odo),  Delta psi_j = psi(T_j) - psi(T_odo),
 // with x(tau) and psi(tau) extrapolated from the last cycles (`prior`).
+// The cos and sin of the azimuths beta_j + alpha_thetaS theta^S of the scans of the last window:
+// at 20 Hz a scan of a 13-20 Hz radar is in one or two consecutive windows, so about half of
+// Step 1's trigonometric calls are repeated. An entry is the scan's (sensor, time, detection
+// storage and count) under the mounting yaw and azimuth scale it was computed with; an online
+// calibration that changes them recomputes it.
+class AzimuthTrigCache {
+ public:
+  // cos/sin pairs of scan `in`'s detections (non-finite azimuths: unspecified).
+  const std::vector<Eigen::Vector2d>& Get(const ScanInput& in) {
+    const RadarScan& scan = *in.scan;
+    for (Entry& e : previous_) {
+      if (e.Matches(in)) {
+        current_.push_back(std::move(e));
+        e.detections = nullptr;  // Taken: the husk left behind matches nothing.
+        return current_.back().cos_sin;
+      }
+    }
+    Entry e;
+    e.sensor = scan.sensor;
+    e.t_s = scan.t.seconds;
+    e.detections = scan.detections.data();
+    e.count = scan.detections.size();
+    e.yaw_rad = in.sensor->yaw_rad;
+    e.alpha_azimuth = in.sensor->alpha_azimuth;
+    e.cos_sin.resize(e.count);
+    for (size_t i = 0; i < e.count; ++i) {
+      const double azimuth_rad = e.yaw_rad + e.alpha_azimuth * scan.detections[i].azimuth_rad;
+      e.cos_sin[i] = Eigen::Vector2d(std::cos(azimuth_rad), std::sin(azimuth_rad));
+    }
+    current_.push_back(std::move(e));
+    return current_.back().cos_sin;
+  }
+  // Call after each window: its scans are what the next window may reuse.
+  void EndWindow() {
+    previous_.swap(current_);
+    current_.clear();
+  }
+
+ private:
+  struct Entry {
+    SensorId sensor;
+    double t_s = 0.0;
+    const RadarDetection* detections = nullptr;
+    size_t count = 0;
+    double yaw_rad = 0.0, alpha_azimuth = 1.0;
+    std::vector<Eigen::Vector2d> cos_sin;
+    bool Matches(const ScanInput& in) const {
+      return detections != nullptr && detections == in.scan->detections.data() &&
+             count == in.scan->detections.size() && sensor == in.scan->sensor &&
+             t_s == in.scan->t.seconds && yaw_rad == in.sensor->yaw_rad &&
+             alpha_azimuth == in.sensor->alpha_azimuth;
+    }
+  };
+  std::vector<Entry> previous_, current_;
+};
+
+// `trig` (optional): the cache of the cos/sin of the scans' azimuths.
 void BuildSystem(const std::vector<ScanInput>& window, Timestamp t_odo, const MotionPrior* prior,
-                 bool time_sync, std::vector<Equation>* out) {
+                 bool time_sync, std::vector<Equation>* out, AzimuthTrigCache* trig = nullptr) {
   std::vector<Equation>& eqs = *out;
   eqs.clear();
   size_t total = 0;
@@ -118,6 +176,8 @@ void BuildSystem(const std::vector<ScanInput>& window, Timestamp t_odo, const Mo
   for (size_t s = 0; s < window.size(); ++s) {
     const RadarSensor& sensor = *window[s].sensor;
     const RadarScan& scan = *window[s].scan;
+    const std::vector<Eigen::Vector2d>* cos_sin =
+        trig != nullptr ? &trig->Get(window[s]) : nullptr;
     const bool sync = time_sync && prior != nullptr;
     double dpsi = 0.0, cos_dpsi = 1.0, sin_dpsi = 0.0;
     Eigen::Vector3d x_tj = Eigen::Vector3d::Zero(), x_todo = Eigen::Vector3d::Zero();
@@ -139,8 +199,13 @@ void BuildSystem(const std::vector<ScanInput>& window, Timestamp t_odo, const Mo
       e.obs.velocity_mps = -sensor.alpha_doppler * d.doppler_mps;
       e.obs.sigma_azimuth_rad = std::abs(sensor.alpha_azimuth) * sensor.sigma_azimuth_rad;
       e.obs.sigma_velocity_mps = std::abs(sensor.alpha_doppler) * sensor.sigma_doppler_mps;
-      e.c = std::cos(e.obs.azimuth_rad);
-      e.s = std::sin(e.obs.azimuth_rad);
+      if (cos_sin != nullptr) {
+        e.c = (*cos_sin)[i][0];
+        e.s = (*cos_sin)[i][1];
+      } else {
+        e.c = std::cos(e.obs.azimuth_rad);
+        e.s = std::sin(e.obs.azimuth_rad);
+      }
       if (sync) {
         // Delta v = M_j S_j x(T_j) - M_j^{T_odo} S_j x(T_odo); M^{T_odo}: azimuths + Delta psi.
         const double before = e.Model(x_tj);
@@ -155,6 +220,7 @@ void BuildSystem(const std::vector<ScanInput>& window, Timestamp t_odo, const Mo
       eqs.push_back(e);
     }
   }
+  if (trig != nullptr) trig->EndWindow();
 }
 
 // Step 2, first stage: keep the detections whose velocity the vehicle could produce, given the
@@ -275,15 +341,25 @@ void ScaleSigmasPerSensor(const std::vector<double>& z, double window_scale, int
 }
 
 int CountSensors(const std::vector<Equation>& eqs, const std::vector<int>& idx, int min_each) {
-  // Slots are the window's scan indices (a handful): one counter each.
-  std::vector<int> counts;
+  // Slots are the window's scan indices (a handful): one counter each, on the stack for up to
+  // kStackSlots scans.
+  constexpr size_t kStackSlots = 32;
+  int stack_counts[kStackSlots] = {};
+  std::vector<int> heap_counts;
+  int* counts = stack_counts;
+  size_t num_slots = kStackSlots;
   for (int i : idx) {
     const size_t slot = static_cast<size_t>(eqs[i].sensor_slot);
-    if (slot >= counts.size()) counts.resize(slot + 1, 0);
+    if (slot >= num_slots) {
+      if (heap_counts.empty()) heap_counts.assign(stack_counts, stack_counts + kStackSlots);
+      heap_counts.resize(2 * slot + 1, 0);
+      counts = heap_counts.data();
+      num_slots = heap_counts.size();
+    }
     ++counts[slot];
   }
   int n = 0;
-  for (int c : counts) n += c >= min_each ? 1 : 0;
+  for (size_t j = 0; j < num_slots; ++j) n += counts[j] >= min_each ? 1 : 0;
   return n;
 }
 
@@ -303,15 +379,18 @@ struct NormalEquations {
   double xx = 0.0, xy = 0.0, xz = 0.0, yy = 0.0, yz = 0.0, zz = 0.0;
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   void Add(const Equation& e, double weight) {
-    const double g0 = e.obs.sensor_x_m * e.s - e.obs.sensor_y_m * e.c;  // Gradient().
-    const double w0 = weight * g0, w1 = weight * e.c, w2 = weight * e.s;
+    Add(e.c, e.s, e.obs.sensor_x_m, e.obs.sensor_y_m, e.obs.velocity_mps, weight);
+  }
+  // The equation y = [x_j s - y_j c, c, s] . x with weight w (c, s: cos/sin of its azimuth).
+  void Add(double c, double s, double sensor_x_m, double sensor_y_m, double y, double weight) {
+    const double g0 = sensor_x_m * s - sensor_y_m * c;  // Equation::Gradient().
+    const double w0 = weight * g0, w1 = weight * c, w2 = weight * s;
     xx += w0 * g0;
-    xy += w0 * e.c;
-    xz += w0 * e.s;
-    yy += w1 * e.c;
-    yz += w1 * e.s;
-    zz += w2 * e.s;
-    const double y = e.obs.velocity_mps;
+    xy += w0 * c;
+    xz += w0 * s;
+    yy += w1 * c;
+    yz += w1 * s;
+    zz += w2 * s;
     b += Eigen::Vector3d(w0 * y, w1 * y, w2 * y);
   }
   Eigen::Matrix3d Matrix() const {
@@ -351,28 +430,169 @@ bool FitEffectiveVariance(const std::vector<Equation>& eqs, const std::vector<in
   return SolveNormalEquations(ne, fix_vy, fixed_vy, x);
 }
 
+// The equations as the re-selection loop reads them: structure of arrays, built once per window
+// after the noise scale is known, so that a pass handles two equations per instruction.
+struct BandRows {
+  std::vector<double> c, s, sensor_x_m, sensor_y_m, y, var_y, var_theta;  // var: sigma^2.
+  std::vector<int> slot;
+  std::vector<unsigned char> in;  // Scratch: the selection of a pass.
+};
+
+void BuildBandRows(const std::vector<Equation>& eqs, BandRows* rows) {
+  const size_t n = eqs.size();
+  for (auto* v : {&rows->c, &rows->s, &rows->sensor_x_m, &rows->sensor_y_m, &rows->y,
+                  &rows->var_y, &rows->var_theta}) {
+    v->resize(n);
+  }
+  rows->slot.resize(n);
+  rows->in.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const Equation& e = eqs[i];
+    rows->c[i] = e.c;
+    rows->s[i] = e.s;
+    rows->sensor_x_m[i] = e.obs.sensor_x_m;
+    rows->sensor_y_m[i] = e.obs.sensor_y_m;
+    rows->y[i] = e.obs.velocity_mps;
+    rows->var_y[i] = e.obs.sigma_velocity_mps * e.obs.sigma_velocity_mps;
+    rows->var_theta[i] = e.obs.sigma_azimuth_rad * e.obs.sigma_azimuth_rad;
+    rows->slot[i] = e.sensor_slot;
+  }
+}
+
+// Two doubles per operation (the GCC/Clang vector extension: SSE2 on x86-64, NEON on AArch64,
+// plain scalar code where there is none).
+typedef double Double2 __attribute__((vector_size(16)));
+inline Double2 Load2(const std::vector<double>& v, size_t i) {
+  Double2 out;
+  std::memcpy(&out, v.data() + i, sizeof(out));
+  return out;
+}
+
+// The residual y - f and its variance sigma_y^2 + (df/dtheta)^2 sigma_theta^2 of equation i at x
+// (Equation::Model, ResidualVariance), and of equations i, i + 1.
+inline void ResidualAndVariance(const BandRows& rows, size_t i, const Eigen::Vector3d& x,
+                                double* r, double* variance) {
+  const double vsx = x[1] - x[0] * rows.sensor_y_m[i];  // Sensor velocity in the vehicle frame.
+  const double vsy = x[2] + x[0] * rows.sensor_x_m[i];
+  *r = rows.y[i] - (rows.c[i] * vsx + rows.s[i] * vsy);
+  const double h = -rows.s[i] * vsx + rows.c[i] * vsy;  // df/dtheta.
+  *variance = rows.var_y[i] + h * h * rows.var_theta[i];
+}
+inline void ResidualAndVariance2(const BandRows& rows, size_t i, Double2 x0, Double2 x1,
+                                 Double2 x2, Double2* r, Double2* variance) {
+  const Double2 c = Load2(rows.c, i), s = Load2(rows.s, i);
+  const Double2 vsx = x1 - x0 * Load2(rows.sensor_y_m, i);
+  const Double2 vsy = x2 + x0 * Load2(rows.sensor_x_m, i);
+  *r = Load2(rows.y, i) - (c * vsx + s * vsy);
+  const Double2 h = -s * vsx + c * vsy;
+  *variance = Load2(rows.var_y, i) + h * h * Load2(rows.var_theta, i);
+}
+
+// (r_i / sigma_i)^2 of every equation at x.
+void NormalisedResidualsSquared(const BandRows& rows, const Eigen::Vector3d& x,
+                                std::vector<double>* z2) {
+  const size_t n = rows.y.size();
+  z2->resize(n);
+  const Double2 x0 = {x[0], x[0]}, x1 = {x[1], x[1]}, x2 = {x[2], x[2]};
+  size_t i = 0;
+  for (; i + 2 <= n; i += 2) {
+    Double2 r, variance;
+    ResidualAndVariance2(rows, i, x0, x1, x2, &r, &variance);
+    const Double2 q = r * r / variance;
+    std::memcpy(z2->data() + i, &q, sizeof(q));
+  }
+  for (; i < n; ++i) {
+    double r, variance;
+    ResidualAndVariance(rows, i, x, &r, &variance);
+    (*z2)[i] = r * r / variance;
+  }
+}
+
+// The sums of NormalEquations in two lanes (even and odd equations), added at the end.
+struct NormalEquations2 {
+  Double2 xx{}, xy{}, xz{}, yy{}, yz{}, zz{}, b0{}, b1{}, b2{};
+  void Add(Double2 c, Double2 s, Double2 sensor_x_m, Double2 sensor_y_m, Double2 y, Double2 w) {
+    const Double2 g0 = sensor_x_m * s - sensor_y_m * c;  // Equation::Gradient().
+    const Double2 w0 = w * g0, w1 = w * c, w2 = w * s;
+    xx += w0 * g0;
+    xy += w0 * c;
+    xz += w0 * s;
+    yy += w1 * c;
+    yz += w1 * s;
+    zz += w2 * s;
+    b0 += w0 * y;
+    b1 += w1 * y;
+    b2 += w2 * y;
+  }
+  NormalEquations Sum() const {
+    NormalEquations ne;
+    ne.xx = xx[0] + xx[1];
+    ne.xy = xy[0] + xy[1];
+    ne.xz = xz[0] + xz[1];
+    ne.yy = yy[0] + yy[1];
+    ne.yz = yz[0] + yz[1];
+    ne.zz = zz[0] + zz[1];
+    ne.b = Eigen::Vector3d(b0[0] + b0[1], b1[0] + b1[1], b2[0] + b2[1]);
+    return ne;
+  }
+};
+
 // SelectInliers and the effective-variance normal equations over the selected equations, both
 // at x, in one pass (one step of the re-selection loop). `fix_vy`: fewer than two radars with
-// at least 3 inliers.
-void SelectInliersAndNormalEquations(const std::vector<Equation>& eqs, const Eigen::Vector3d& x,
-                                     double k, std::vector<int>* idx, NormalEquations* ne,
-                                     bool* fix_vy) {
-  idx->clear();
-  *ne = NormalEquations();
-  std::vector<int> per_slot;
-  for (int i = 0; i < static_cast<int>(eqs.size()); ++i) {
-    const Equation& e = eqs[i];
-    const double r = e.obs.velocity_mps - e.Model(x);
-    const double variance = e.ResidualVariance(x);
-    if (r * r > k * k * variance) continue;
-    idx->push_back(i);
-    ne->Add(e, 1.0 / variance);
-    const size_t slot = static_cast<size_t>(e.sensor_slot);
-    if (slot >= per_slot.size()) per_slot.resize(slot + 1, 0);
-    ++per_slot[slot];
+// at least 3 inliers. Branch-free, two equations at a time: an equation outside the band adds
+// with weight 0 (exactly nothing). `per_slot`: reused storage.
+void SelectInliersAndNormalEquations(BandRows* rows, const Eigen::Vector3d& x, double k,
+                                     std::vector<int>* idx, NormalEquations* ne, bool* fix_vy,
+                                     std::vector<int>* per_slot) {
+  const size_t n = rows->y.size();
+  const double k2 = k * k;
+  NormalEquations2 sums;
+  const Double2 x0 = {x[0], x[0]}, x1 = {x[1], x[1]}, x2 = {x[2], x[2]};
+  const Double2 k2v = {k2, k2}, zero = {0.0, 0.0}, one = {1.0, 1.0};
+  size_t i = 0;
+  for (; i + 2 <= n; i += 2) {
+    Double2 r, variance;
+    ResidualAndVariance2(*rows, i, x0, x1, x2, &r, &variance);
+    const auto in = r * r <= k2v * variance;  // Lanes: -1 (inside) or 0.
+    sums.Add(Load2(rows->c, i), Load2(rows->s, i), Load2(rows->sensor_x_m, i),
+             Load2(rows->sensor_y_m, i), Load2(rows->y, i), in ? one / variance : zero);
+    rows->in[i] = in[0] != 0;
+    rows->in[i + 1] = in[1] != 0;
   }
+  NormalEquations tail;
+  for (; i < n; ++i) {
+    double r, variance;
+    ResidualAndVariance(*rows, i, x, &r, &variance);
+    const bool in = r * r <= k2 * variance;
+    if (in) {
+      tail.Add(rows->c[i], rows->s[i], rows->sensor_x_m[i], rows->sensor_y_m[i], rows->y[i],
+               1.0 / variance);
+    }
+    rows->in[i] = in;
+  }
+  *ne = sums.Sum();
+  ne->xx += tail.xx;
+  ne->xy += tail.xy;
+  ne->xz += tail.xz;
+  ne->yy += tail.yy;
+  ne->yz += tail.yz;
+  ne->zz += tail.zz;
+  ne->b += tail.b;
+  idx->resize(n);
+  int* out = idx->data();
+  int count = 0;
+  per_slot->clear();
+  for (size_t j = 0; j < n; ++j) {
+    const int in = rows->in[j];
+    out[count] = static_cast<int>(j);
+    count += in;
+    const size_t slot = static_cast<size_t>(rows->slot[j]);
+    if (slot >= per_slot->size()) per_slot->resize(slot + 1, 0);
+    (*per_slot)[slot] += in;
+  }
+  idx->resize(count);
   int sensors = 0;
-  for (int c : per_slot) sensors += c >= 3 ? 1 : 0;
+  for (int c : *per_slot) sensors += c >= 3 ? 1 : 0;
   *fix_vy = sensors < 2;
 }
 
@@ -407,6 +627,9 @@ struct EgoMotionWorkspace::Buffers {
   std::vector<double> msac_threshold_sq, normalised_residuals;
   std::vector<OdrObservation> odr_observations;
   std::vector<Eigen::Vector2d> odr_cos_sin;
+  BandRows band_rows;
+  std::vector<int> per_slot;
+  AzimuthTrigCache azimuth_trig;
   OdrWorkspace odr;
 };
 EgoMotionWorkspace::EgoMotionWorkspace() : buffers_(std::make_unique<Buffers>()) {}
@@ -459,7 +682,7 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
   result.t = t_odo;
   // Step 1.
   std::vector<Equation>& eqs = ws->eqs;
-  BuildSystem(window, t_odo, prior, options.time_sync, &eqs);
+  BuildSystem(window, t_odo, prior, options.time_sync, &eqs, &ws->azimuth_trig);
   result.num_detections = static_cast<int>(eqs.size());
   // Step 2, first stage.
   if (prior != nullptr && options.gating) Gate(t_odo, *prior, options, &eqs);
@@ -468,6 +691,10 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
     result.termination = EgoMotion::Termination::kTooFewDetections;
     return result;
   }
+  BandRows& rows = ws->band_rows;  // The equations as arrays (rebuilt when sigmas change).
+  BuildBandRows(eqs, &rows);
+  NormalEquations first_ne;  // Of the band around the consensus, when formed with it.
+  bool first_fix_vy = false, have_first_ne = false;
   // Step 2, second stage.
   double vy_prior = prior != nullptr ? prior->MotionAt(t_odo)[2] : 0.0;
   Eigen::Vector2d plane = Eigen::Vector2d::Zero();
@@ -507,20 +734,18 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
       Eigen::Vector3d x(plane[0], plane[1], vy_prior);
       if (FitEffectiveVariance(eqs, idx, vy_prior, &x)) plane = x.head<2>();
       if (prior == nullptr) vy_prior = x[2];
-      std::vector<double>& z = ws->normalised_residuals;
-      z.clear();
-      z.reserve(eqs.size());
-      for (const auto& e : eqs) {
-        const double r = e.obs.velocity_mps - e.Model(x);
-        z.push_back(std::abs(r) / std::sqrt(e.ResidualVariance(x)));
+      // |r_i| / sigma_i, squared (the median of the squares is the square of the median).
+      std::vector<double>& z2 = ws->normalised_residuals;
+      NormalisedResidualsSquared(rows, x, &z2);
+      std::vector<double> z;
+      if (options.per_sensor_noise_scale) {  // Needed per radar below.
+        z.resize(z2.size());
+        for (size_t i = 0; i < z2.size(); ++i) z[i] = std::sqrt(z2[i]);
       }
       // Median over all detections of the window: robust while the static world is the
       // majority.
-      std::vector<double> copy;
-      if (options.per_sensor_noise_scale) copy = z;  // z itself is needed per radar below.
-      std::vector<double>& all = options.per_sensor_noise_scale ? copy : z;
-      std::nth_element(all.begin(), all.begin() + all.size() / 2, all.end());
-      result.noise_scale = std::max(0.5, 1.4826 * all[all.size() / 2]);
+      std::nth_element(z2.begin(), z2.begin() + z2.size() / 2, z2.end());
+      result.noise_scale = std::max(0.5, 1.4826 * std::sqrt(z2[z2.size() / 2]));
       if (prior != nullptr && prior->noise_scale > 0.0) {
         const double limited =
             std::clamp(result.noise_scale, prior->noise_scale / options.max_noise_scale_change,
@@ -530,11 +755,16 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
       }
       if (options.per_sensor_noise_scale) {
         ScaleSigmasPerSensor(z, result.noise_scale, options.min_detections_for_sensor_scale, &eqs);
+        BuildBandRows(eqs, &rows);
       } else {
         k *= result.noise_scale;
       }
     }
-    idx = SelectInliers(eqs, Eigen::Vector3d(plane[0], plane[1], vy_prior), k);
+    // The band around the consensus and the normal equations of the re-selection's first fit
+    // (both at the same point) in one pass.
+    SelectInliersAndNormalEquations(&rows, Eigen::Vector3d(plane[0], plane[1], vy_prior), k, &idx,
+                                    &first_ne, &first_fix_vy, &ws->per_slot);
+    have_first_ne = true;
   } else {
     idx = consensus(k);
   }
@@ -562,11 +792,12 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
     std::vector<int> refined, previous;  // previous: the inliers before idx.
     NormalEquations ne;
     bool fix_vy = false;
-    bool solved = FitEffectiveVariance(eqs, idx, vy_prior, &x);
+    bool solved = have_first_ne ? SolveNormalEquations(first_ne, first_fix_vy, vy_prior, &x)
+                                : FitEffectiveVariance(eqs, idx, vy_prior, &x);
     for (int pass = 0; solved; ++pass) {
       const Eigen::Vector3d previous_start = start;  // Fitted to `previous` (from pass 1 on).
       start = x;
-      SelectInliersAndNormalEquations(eqs, x, k, &refined, &ne, &fix_vy);
+      SelectInliersAndNormalEquations(&rows, x, k, &refined, &ne, &fix_vy, &ws->per_slot);
       if (!enough(refined) || refined == idx) break;
       if (pass > 0 && refined == previous) {
         if ((options.max_refine_passes - 1 - pass) % 2 == 0) {

@@ -43,22 +43,25 @@ void RadarOdometry::SetSensors(std::vector<RadarSensor> sensors) { sensors_ = st
 Status RadarOdometry::AddScan(const RadarScan& scan) {
   const auto it = std::find_if(sensors_.begin(), sensors_.end(),
                                [&](const RadarSensor& s) { return s.id == scan.sensor; });
-  const std::string where = "scan of sensor " + std::to_string(scan.sensor.value()) + " at t=" +
-                            std::to_string(scan.t.seconds);
+  // Formed only for a message (a string per scan is a measurable part of a cycle).
+  const auto where = [&scan]() {
+    return "scan of sensor " + std::to_string(scan.sensor.value()) + " at t=" +
+           std::to_string(scan.t.seconds);
+  };
   if (it == sensors_.end()) {
     ++counts_.unknown_sensor;
-    return NotFoundError(where + ": sensor is not a radar of drive.json; scan skipped");
+    return NotFoundError(where() + ": sensor is not a radar of drive.json; scan skipped");
   }
   if (!scan.t.IsFinite()) {
     ++counts_.time_backwards;
-    return InvalidArgumentError(where + ": time is not finite; scan skipped");
+    return InvalidArgumentError(where() + ": time is not finite; scan skipped");
   }
   // The scan on the vehicle clock (the radar's calibrated stamp latency).
   const Timestamp t_vehicle = scan.t + it->time_offset_s;
   auto& queue = scans_[scan.sensor.value()];
   if (!queue.empty() && !(t_vehicle > queue.back().t)) {
     ++counts_.time_backwards;
-    return InvalidArgumentError(where + ": time not after the previous scan of this sensor (t=" +
+    return InvalidArgumentError(where() + ": time not after the previous scan of this sensor (t=" +
                                 std::to_string(queue.back().t.seconds) + "); scan skipped");
   }
   RadarScan clean{t_vehicle, scan.sensor, {}};
@@ -74,13 +77,13 @@ Status RadarOdometry::AddScan(const RadarScan& scan) {
   counts_.non_finite_detections += bad;
   if (clean.detections.empty()) {
     ++counts_.empty;
-    return InvalidArgumentError(where + ": no (finite) detections; scan skipped");
+    return InvalidArgumentError(where() + ": no (finite) detections; scan skipped");
   }
   queue.push_back(std::move(clean));
   while (queue.size() > 4) queue.pop_front();
   ++counts_.scans_accepted;
   if (bad > 0) {
-    return InvalidArgumentError(where + ": " + std::to_string(bad) +
+    return InvalidArgumentError(where() + ": " + std::to_string(bad) +
                                 " detections with non-finite values dropped");
   }
   return Status::Ok();

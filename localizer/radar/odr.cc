@@ -160,7 +160,8 @@ struct StepTerms {
 // Adds a point's terms to `lin` and returns its StepTerms.
 inline StepTerms Accumulate(const PointTerms& t, double delta, double inv_st,
                             Linearization* lin) {
-  const double hi_over_d = t.hi / t.d;
+  const double inv_d = 1.0 / t.d;
+  const double hi_over_d = t.hi * inv_d;
   lin->a.Add(1.0, t.g0, t.g1, t.g2);
   lin->schur_sum.Add(t.hi * hi_over_d, t.g0, t.g1, t.g2);
   const double wr = hi_over_d * t.b;
@@ -168,7 +169,7 @@ inline StepTerms Accumulate(const PointTerms& t, double delta, double inv_st,
   lin->grad_x -= Eigen::Vector3d(t.e * t.g0, t.e * t.g1, t.e * t.g2);  // J_x^T r
   const double dn = delta * inv_st;
   lin->cost += t.e * t.e + dn * dn;
-  return {t.b / t.d, hi_over_d * t.g0, hi_over_d * t.g1, hi_over_d * t.g2};
+  return {t.b * inv_d, hi_over_d * t.g0, hi_over_d * t.g1, hi_over_d * t.g2};
 }
 
 // For fixed x, delta minimises the point's own 1D cost: safeguarded Newton steps (exact second
@@ -182,15 +183,21 @@ double RefineDeltaAndAccumulate(const Point& p, const Eigen::Vector3d& x, double
                                 PointTerms* final_terms) {
   const double inv_sy2 = p.inv_sy * p.inv_sy;
   const double inv_st2 = p.inv_st * p.inv_st;
+  const double vsx = x[1] - x[0] * p.sensor_y_m;  // Sensor velocity in the vehicle frame.
+  const double vsy = x[2] + x[0] * p.sensor_x_m;
   for (int k = 0; k < 3; ++k) {
-    const PointTerms t = TermsAt(p, x, d);
-    const double e = p.y - t.f;
-    const double grad = -e * t.h * inv_sy2 + d * inv_st2;      // Half the derivative.
-    const double hess = std::max(t.h * t.h * inv_sy2 + e * t.f * inv_sy2 + inv_st2, 0.1 * inv_st2);
+    // Only the model and its azimuth derivative per Newton step; all terms at the last one.
+    double c, s;
+    Rotate(p.cos0, p.sin0, d, &c, &s);
+    const double f = c * vsx + s * vsy;
+    const double h = -s * vsx + c * vsy;
+    const double e = p.y - f;
+    const double grad = -e * h * inv_sy2 + d * inv_st2;      // Half the derivative.
+    const double hess = std::max(h * h * inv_sy2 + e * f * inv_sy2 + inv_st2, 0.1 * inv_st2);
     const double step = grad / hess;
     if (std::abs(step) < 1e-7) {
-      *step_terms = Accumulate(t, d, p.inv_st, lin);
-      *final_terms = t;
+      *final_terms = TermsAt(p, x, d, c, s);
+      *step_terms = Accumulate(*final_terms, d, p.inv_st, lin);
       return d;
     }
     d -= step;
@@ -206,13 +213,13 @@ double RefineDeltaAndAccumulate(const Point& p, const Eigen::Vector3d& x, double
 // that the foot point stays where it is. Returns |kappa| / 2, the move in units of the sigmas.
 inline double CompensatePoint(const OdrObservation& o, const PointTerms& t, Point* p,
                               double* delta, double* shift) {
-  const double w1 = t.h * o.sigma_azimuth_rad / o.sigma_velocity_mps;  // dw/du
-  const double w2 = -t.f * o.sigma_azimuth_rad * o.sigma_azimuth_rad /
-                    o.sigma_velocity_mps;                              // d2w/du2 (f'' = -f)
-  const double norm = std::sqrt(1.0 + w1 * w1);
-  const double kappa = w2 / (norm * norm * norm);
-  const double new_shift = 0.5 * kappa * (-w1 / norm) * o.sigma_azimuth_rad;
-  p->y = o.velocity_mps + 0.5 * kappa * (1.0 / norm) * o.sigma_velocity_mps;
+  const double st_over_sy = o.sigma_azimuth_rad * p->inv_sy;
+  const double w1 = t.h * st_over_sy;                          // dw/du
+  const double w2 = -t.f * o.sigma_azimuth_rad * st_over_sy;   // d2w/du2 (f'' = -f)
+  const double inv_norm = 1.0 / std::sqrt(1.0 + w1 * w1);
+  const double kappa = w2 * (inv_norm * inv_norm * inv_norm);
+  const double new_shift = 0.5 * kappa * (-w1 * inv_norm) * o.sigma_azimuth_rad;
+  p->y = o.velocity_mps + 0.5 * kappa * inv_norm * o.sigma_velocity_mps;
   // The new azimuth theta + new_shift, and delta relative to it: the same foot point.
   Rotate(t.c, t.s, -(*delta + *shift) + new_shift, &p->cos0, &p->sin0);
   *delta += *shift - new_shift;

@@ -320,6 +320,51 @@ TEST(EgoMotion, SensorTimeOffsetPutsScansOnTheVehicleClock) {
   EXPECT_NEAR(vx_error(sensors), -3.0 * 0.06, 0.03);  // The motion 60 ms earlier.
 }
 
+TEST(EgoMotion, ReusedWorkspaceGivesTheResultsOfAFreshOneAfterAMountingChange) {
+  // The workspace keeps the cos/sin of the scans' azimuths between windows: with the same scans
+  // under changed mountings (an online calibration) they must be recomputed.
+  auto sensors = StandardCarRadars(4);
+  SceneMotion motion;
+  motion.motion0 = Eigen::Vector3d(0.1, 10.0, 0.1);
+  RadarSceneOptions scene;
+  scene.outlier_ratio = 0.2;
+  const auto drive = MakeSyntheticDrive(sensors, sensors, motion, scene, 0.0, 0.3);
+  std::vector<const RadarScan*> scans;  // The first scan of each radar.
+  for (const auto& s : drive.scans) {
+    if (std::none_of(scans.begin(), scans.end(),
+                     [&](const RadarScan* o) { return o->sensor == s.sensor; })) {
+      scans.push_back(&s);
+    }
+  }
+  ASSERT_EQ(scans.size(), sensors.size());
+  const auto window_for = [&](const std::vector<RadarSensor>& with) {
+    std::vector<ScanInput> window;
+    for (const RadarScan* s : scans) {
+      const auto it = std::find_if(with.begin(), with.end(),
+                                   [&](const RadarSensor& r) { return r.id == s->sensor; });
+      window.push_back({&*it, s});
+    }
+    return window;
+  };
+  const Timestamp t_odo(scans.back()->t.seconds);
+  EgoMotionOptions options;
+  EgoMotionWorkspace workspace;
+  const EgoMotion first =
+      EstimateEgoMotion(window_for(sensors), t_odo, nullptr, options, nullptr, &workspace);
+  ASSERT_TRUE(first.ok());
+  const EgoMotion again =
+      EstimateEgoMotion(window_for(sensors), t_odo, nullptr, options, nullptr, &workspace);
+  EXPECT_EQ(again.motion, first.motion);
+  auto turned = sensors;
+  for (auto& r : turned) r.yaw_rad += 0.01;
+  const EgoMotion reused =
+      EstimateEgoMotion(window_for(turned), t_odo, nullptr, options, nullptr, &workspace);
+  const EgoMotion fresh = EstimateEgoMotion(window_for(turned), t_odo, nullptr, options);
+  ASSERT_TRUE(fresh.ok());
+  EXPECT_EQ(reused.motion, fresh.motion);
+  EXPECT_GT((fresh.motion - first.motion).norm(), 1e-3);
+}
+
 TEST(EgoMotion, EmptyWindowFailsWithoutHistory) {
   RadarOdometry odometry(StandardCarRadars(3), RadarOdometryOptions{});
   const OdometryCycle c = odometry.ComputeCycle(Timestamp(1.0));
