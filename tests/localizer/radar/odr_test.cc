@@ -161,7 +161,7 @@ TEST(Odr, ReducesTheLeastSquaresBiasOfAzimuthNoise) {
     bias_odr += (r.motion[1] - x[1]) / trials;
     bias_odrc += (rc.motion[1] - x[1]) / trials;
   }
-  // Measured here: LS -0.043, ODR +0.032, ODRc +0.027 m/s (4.6 deg azimuth noise, 15 m/s).
+  // Measured here: LS -0.043, ODR +0.032, ODRc +0.009 m/s (4.6 deg azimuth noise, 15 m/s).
   std::printf("vx bias: LS %.4f  ODR %.4f  ODRc %.4f m/s\n", bias_ls, bias_odr, bias_odrc);
   EXPECT_LT(std::abs(bias_odr), std::abs(bias_ls));
   EXPECT_LT(std::abs(bias_odrc), std::abs(bias_odr));
