@@ -45,8 +45,13 @@ struct CornerFeatureOptions {
   double min_separation_m = 1.0;
   // Points of the two lines within this distance of the corner are the corner's points (m).
   double points_radius_m = 2.0;
-  // Make corners from the clusters that failed only the isolation test (method 2).
-  bool from_clusters = true;
+  // Make corners from the clusters that failed only the isolation test (method 2). Off by
+  // default: on the simulated city drives (seeds 101-103) these corners match a landmark in only
+  // 29-55 % of the cases, about a third of them lie on parked cars, and with them the point
+  // precision fell on two of three drives (0.536 -> 0.512, 0.379 -> 0.363; 0.518 -> 0.529) for
+  // 0.05-0.08 more recall; the fleet map refinement got worse with them (localizer/radar/
+  // README.md). Line-pair corners (method 1) are precise and stay on.
+  bool from_clusters = false;
   // Method 2: the cluster mean lies this close to the line (m): a corner is a point of its wall.
   double max_line_offset_m = 0.5;
   // Method 2: the wall ends at its corner. Points within max_line_offset_m of the line, from

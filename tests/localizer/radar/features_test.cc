@@ -121,8 +121,9 @@ TEST(Features, CornerClusterAtTheEndOfAWall) {
     std::vector<Eigen::Vector2d> wall_end;
     Append(NoisySegment({10.0, 5.0}, {30.0, 5.0}, 0.08, 200, &rng), &wall_end);
     Append(GaussianBlob({10.0, 5.0}, 0.06, 25, &rng), &wall_end);
-    const FeatureExtraction x =
-        ExtractFeatures(wall_end, std::vector<double>(wall_end.size(), 0.1), FeatureOptions{});
+    FeatureOptions options;
+    options.corners.from_clusters = true;  // Off by default (features_corners.h).
+    const FeatureExtraction x = ExtractFeatures(wall_end, std::vector<double>(wall_end.size(), 0.1), options);
     // A corner feature, or (where the wall's first points leave the cluster isolated) an
     // ordinary point feature.
     const RadarFeature* point = CornerNear(x, {10.0, 5.0}, 0.5, /*corners_only=*/false);
@@ -132,7 +133,7 @@ TEST(Features, CornerClusterAtTheEndOfAWall) {
 
     std::vector<Eigen::Vector2d> row = wall_end;
     Append(NoisySegment({2.0, 5.0}, {7.5, 5.0}, 0.08, 60, &rng), &row);  // Goes on after 2.5 m.
-    const FeatureExtraction r = ExtractFeatures(row, std::vector<double>(row.size(), 0.1), FeatureOptions{});
+    const FeatureExtraction r = ExtractFeatures(row, std::vector<double>(row.size(), 0.1), options);
     EXPECT_EQ(CornerNear(r, {10.0, 5.0}, 0.5), nullptr);
   }
 }
