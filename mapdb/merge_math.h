@@ -91,9 +91,9 @@ struct PersistenceOptions {
   // Largest log-odds decrease one drive can cause: a drive's misses are correlated (the same
   // parked truck hides a pole on every pass), so a drive counts as one verdict "missed", worth
   // at most log(P(verdict | absent) / P(verdict | present)) = -log(q) for q the share of present
-  // landmarks a whole drive misses. The fleet experiment measured q = 0.7 % (17 of 2504
-  // landmark-drive pairs of present poles, trees and corners: all misses, no sighting; 31 of 36
-  // of gone ones): 3.5 assumes q = 3 %, four times that. It sets the drives a retirement needs:
+  // landmarks a whole drive misses. The fleet experiment measured q = 0.7-1.5 % (landmark-drive
+  // pairs of present poles, trees and corners with misses and no sighting; 31 of 36 of gone
+  // ones; mapdb/MERGE.md): 3.5 assumes q = 3 %. It sets the drives a retirement needs:
   // ceil((logit(prior_existence) - logit(retire threshold)) / cap) = ceil(5.89 / 3.5) = 2 with
   // strong misses (more when the misses were weakly predicted), and one drive alone never
   // (3.5 < 5.89). 2.0 (q = 13 %) needs 3 drives.

@@ -9,17 +9,24 @@
 #
 # usage: deploy/experiments/fleet.sh [--bin DIR] [--work DIR] [--drives N] [--duration S]
 #                                    [--world-seed N] [--seeds LIST] [--sensors LIST]
-#                                    [--map-errors MISSING,GONE,MOVED]
+#                                    [--map-errors MISSING,GONE,MOVED] [--route-area-m R]
+#                                    [--route-center EAST,NORTH]
 #   --bin         folder of drivesim, mapctl, mapserver, localizer (default: build/bin)
 #   --work        output folder (default: a new temporary folder); table.md, summary.json there
 #   --drives      number of drives (default: as many as --seeds)
 #   --duration    seconds per drive (default 180)
 #   --world-seed  the world and its prior map (default 5)
 #   --seeds       comma-separated drivesim seeds, one per drive: route, traffic, noise (default
-#                 34,67,83,101,113: routes of world 5 that start within 12 m of one junction, found
-#                 by scanning seeds 1-120, so that short drives share streets; a real fleet drives
-#                 the same streets again and again). With --drives N > the list, drive k > the
-#                 list uses seed 1000 + k.
+#                 34,67,83,101,113; without --route-area-m these are routes of world 5 that start
+#                 within 12 m of one junction, found by scanning seeds 1-120). With --drives N > the
+#                 list, drive k > the list uses seed 1000 + k.
+#   --route-area-m  the drives stay within this radius (m) of --route-center (drivesim
+#                 --route-area-m; default 300): a fleet that serves one district drives its streets
+#                 again and again, so each changed landmark there is seen by several drives (five
+#                 180 s random walks through the 300 m disc of world 5 see 6 of its gone landmarks,
+#                 64 missing and 15 moved ones from 3, 3 and 2 drives or more; without the area,
+#                 from one junction: 2, 13 and 18). 0: the whole network (the first design).
+#   --route-center  EAST,NORTH (m, the world frame) of the area (default: the middle of the roads)
 #   --sensors     localizer sensors (default radar,lidar,wheel,imu,gnss; additions need the
 #                 lidar: radar landmark states carry no class, and a candidate needs one)
 #   --map-errors  shares of the prior map's errors (drivesim --map-missing, --map-gone,
@@ -42,6 +49,8 @@ world_seed=5
 seeds=34,67,83,101,113
 sensors="radar,lidar,wheel,imu,gnss"
 map_errors=0.1,0.1,0.1
+route_area_m=300
+route_center=""
 py=/usr/bin/python3
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -53,6 +62,8 @@ while [[ $# -gt 0 ]]; do
     --seeds) seeds="$2"; shift 2 ;;
     --sensors) sensors="$2"; shift 2 ;;
     --map-errors) map_errors="$2"; shift 2 ;;
+    --route-area-m) route_area_m="$2"; shift 2 ;;
+    --route-center) route_center="$2"; shift 2 ;;
     *) echo "fleet: unknown argument '$1'" >&2; exit 1 ;;
   esac
 done
@@ -65,6 +76,11 @@ IFS=, read -r -a seed_list <<< "$seeds"
 IFS=, read -r map_missing map_gone map_moved <<< "$map_errors"
 [[ -n "$map_moved" ]] || fail "--map-errors needs three shares: MISSING,GONE,MOVED"
 [[ "$world_seed" =~ ^[0-9]+$ ]] || fail "--world-seed must be a non-negative integer"
+[[ "$route_area_m" =~ ^[0-9]+([.][0-9]+)?$ ]] || fail "--route-area-m must be a non-negative number of metres"
+[[ -z "$route_center" || "$route_center" =~ ^-?[0-9]+([.][0-9]+)?,-?[0-9]+([.][0-9]+)?$ ]] \
+  || fail "--route-center must be EAST,NORTH in metres"
+route_args=(--route-area-m "$route_area_m")
+[[ -z "$route_center" ]] || route_args+=(--route-center "$route_center")
 [[ "$duration" =~ ^[0-9]+([.][0-9]+)?$ ]] || fail "--duration must be a positive number of seconds"
 command -v curl >/dev/null || fail "curl is needed"
 [[ -x "$py" ]] || fail "$py (with numpy and scipy) is needed"
@@ -82,7 +98,7 @@ for k in $(seq "$drives"); do
   s="${seed_list[$((k - 1))]:-$((1000 + k))}"
   used_seeds+=("$s")
   "$bin/drivesim" --scenario city --vehicle car --seed "$s" --world-seed "$world_seed" \
-    --map-missing "$map_missing" --map-gone "$map_gone" --map-moved "$map_moved" --duration "$duration" --out "$d" --quiet || fail "drivesim drive $k failed"
+    --map-missing "$map_missing" --map-gone "$map_gone" --map-moved "$map_moved" --duration "$duration" "${route_args[@]}" --out "$d" --quiet || fail "drivesim drive $k failed"
   drive_dirs+=("$d")
 done
 for k in $(seq 2 "$drives"); do
@@ -145,7 +161,7 @@ curl -sf "${auth[@]}" "$url/api/v1/changes?status=all&format=json" > "$work/chan
 "$bin/mapctl" export --db "$db" --include-inactive --out "$work/merged.geojson" > /dev/null
 "$py" "$here/fleet_compare.py" --world "$work/drive1/world.geojson" --prior "$work/drive1/map.geojson" \
   --merged "$work/merged.geojson" --changes "$work/changes.json" --summary-out "$work/summary.json" \
-  --drives "${drive_dirs[@]}" \
-  --title "$drives drives of $duration s, world seed $world_seed, seeds $(IFS=,; echo "${used_seeds[*]}"), sensors $sensors, map errors $map_errors" \
+  --drives "${drive_dirs[@]}" --min-drives-retire 2 \
+  --title "$drives drives of $duration s, world seed $world_seed, seeds $(IFS=,; echo "${used_seeds[*]}"), sensors $sensors, map errors $map_errors, route area $route_area_m m${route_center:+ around $route_center}" \
   | tee "$work/table.md"
 echo "work folder: $work"

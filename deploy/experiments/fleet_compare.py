@@ -17,8 +17,11 @@ range of the localizer's negative-evidence check (--neg-range-m) at some pose an
 that drive.
 
 Figures (point classes only; lines are not merged, mapdb/MERGE.md):
-  added:    missing-from-the-prior landmarks in view of >= --min-drives-add drives, matched by an
-            active fleet landmark of their class within --match-m (one to one, nearest first);
+  added:    missing-from-the-prior landmarks in view of >= --min-drives-add drives and farther than
+            --absorb-m from every prior landmark of their class (a candidate within it is that
+            landmark to the merge: mostly building corners next to a vertex the map has), matched
+            by an active fleet landmark of their class within --match-m (one to one, nearest
+            first); also the share over all missing landmarks in view of that many drives;
   retired:  landmarks gone from the world whose map position was in view of >= --min-drives-retire
             drives (nothing there to see; the line of sight is what matters), retired in the merge;
   moved:    landmarks moved after the survey, in view of >= --min-drives-move drives: distance of
@@ -158,6 +161,8 @@ def main():
     ap.add_argument("--neg-range-m", type=float, default=36.0, help="range of the negative-evidence check")
     ap.add_argument("--match-m", type=float, default=1.0)
     ap.add_argument("--min-drives-add", type=int, default=3)
+    ap.add_argument("--absorb-m", type=float, default=1.0,
+                    help="the merge's existing_landmark_radius_m: missing landmarks this close to a prior one are not counted")
     ap.add_argument("--min-drives-retire", type=int, default=3)
     ap.add_argument("--min-drives-move", type=int, default=2)
     ap.add_argument("--min-drives-refine", type=int, default=2)
@@ -229,8 +234,17 @@ def main():
         used_m.add(mk)
         used_f.add(fk)
         add_err[mk] = d
-    missing_eligible = [k for k in missing if view[k] >= args.min_drives_add]
+    prior_by_class = {c: cKDTree(np.array([v[1] for v in prior_pts.values() if v[0] == c]).reshape(-1, 2))
+                      for c in POINT_CLASSES if any(v[0] == c for v in prior_pts.values())}
+
+    def near_prior(k):
+        tree = prior_by_class.get(truth[k][0])
+        return tree is not None and tree.query(truth[k][1])[0] <= args.absorb_m
+
+    missing_in_view_all = [k for k in missing if view[k] >= args.min_drives_add]
+    missing_eligible = [k for k in missing_in_view_all if not near_prior(k)]
     added_eligible = [k for k in missing_eligible if k in add_err]
+    added_in_view_all = [k for k in missing_in_view_all if k in add_err]
     added_any = [k for k in missing if k in add_err]
     false_adds = [fk for fk, _ in fleet if fk not in used_f]
 
@@ -278,6 +292,8 @@ def main():
         "drives": drive_rows,
         "missing": len(missing), "missing_in_view": len(missing_eligible), "added": len(added_eligible),
         "added_share": share(added_eligible, missing_eligible), "added_any": len(added_any),
+        "missing_in_view_near_prior": len(missing_in_view_all) - len(missing_eligible),
+        "added_share_with_near_prior": share(added_in_view_all, missing_in_view_all),
         "added_error_mean_m": mean([add_err[k] for k in added_any]), "false_additions": len(false_adds),
         "gone": len(gone), "gone_in_view": len(gone_eligible), "retired": len(gone_retired),
         "retired_share": share(gone_retired, gone_eligible), "retired_any": len(gone_retired_any),
@@ -317,7 +333,9 @@ def main():
     print("| quantity | target | measured |")
     print("|---|---|---|")
     print(f"| missing landmarks added (in view of >= {args.min_drives_add} drives) | >= 80 % | "
-          f"{pct(s['added_share'])} ({s['added']} of {s['missing_in_view']}; {s['added_any']} of {s['missing']} "
+          f"{pct(s['added_share'])} ({s['added']} of {s['missing_in_view']}; with the "
+          f"{s['missing_in_view_near_prior']} within {args.absorb_m:g} m of a prior landmark of their class "
+          f"{pct(s['added_share_with_near_prior'])}; {s['added_any']} of {s['missing']} "
           f"in all, mean error {m(s['added_error_mean_m'])}; {s['false_additions']} false additions) |")
     print(f"| removed landmarks retired (in view of >= {args.min_drives_retire} drives) | >= 80 % | "
           f"{pct(s['retired_share'])} ({s['retired']} of {s['gone_in_view']}; {s['retired_any']} of {s['gone']} in all) |")

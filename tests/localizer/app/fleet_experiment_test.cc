@@ -22,7 +22,10 @@ TEST(FleetExperimentTest, FiveShortDrivesRepairThePriorMap) {
     GTEST_SKIP() << "needs /usr/bin/python3 with numpy and scipy, and curl";
   }
   const testing::ExperimentRun run = testing::RunExperiment(
-      "fleet.sh --bin " + testing::BinaryDir() + "/bin --duration 25", testing::MakeTempDir("rl_fleet_experiment"));
+      // The first design (routes from one junction, not the 300 m area of the full run): 25 s
+      // random walks from random places in the area would share few streets.
+      "fleet.sh --bin " + testing::BinaryDir() + "/bin --duration 25 --route-area-m 0",
+      testing::MakeTempDir("rl_fleet_experiment"));
   ASSERT_EQ(run.exit_status, 0) << run.log;
   ASSERT_TRUE(run.has_summary) << run.summary_error << "\n" << run.log;
   const json::Value& s = run.summary;
