@@ -33,6 +33,13 @@ double ThreadCpuSeconds() {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+// CPU time of the whole process (SQLite's sorter may use helper threads: PRAGMA threads).
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
 struct Area {
   double lat0_deg, lon0_deg, dlat_deg, dlon_deg;  // South-west corner and extent.
   LatLon At(double u, double v) const { return LatLon{lat0_deg + u * dlat_deg, lon0_deg + v * dlon_deg}; }
@@ -95,7 +102,10 @@ int64_t FileSize(const std::string& path) {
 
 struct Row {
   int64_t n = 0;
-  double import_s = 0, rate = 0, cpu_rate = 0;
+  double import_s = 0, rate = 0, cpu_rate = 0, process_cpu_rate = 0;
+  // Thread CPU seconds of the import's phases: the row inserts (extrapolated from the progress
+  // call at 99 %), the rest of Apply (index rebuild, change log, commit), the close (checkpoint).
+  double rows_cpu_s = 0, index_commit_cpu_s = 0, close_cpu_s = 0;
   int64_t bytes = 0;
   int64_t tiles = 0;
   double tile_p50_ms = 0, tile_p99_ms = 0, landmarks_per_tile = 0;
@@ -131,27 +141,42 @@ StatusOr<Row> RunOne(int64_t n, const std::string& dir, int64_t queries, double 
     // 0: the whole map in one batch, as `mapctl import` writes into an empty store.
     if (batch_size == 0) batch_size = n;
     double write_s = 0.0, write_cpu_s = 0.0;
+    const double p0 = ProcessCpuSeconds();
+    double generate_cpu_s = 0.0;  // Building the synthetic landmarks: not the import.
     for (int64_t start = 0; start < n; start += batch_size) {
       EditBatch batch;
       batch.author = "bench-scale";
       const int64_t end = std::min(n, start + batch_size);
       batch.upserts.reserve(static_cast<size_t>(end - start));
+      const double g0 = ProcessCpuSeconds();
       for (int64_t k = start; k < end; ++k) {
         batch.upserts.push_back(Synthetic(order[static_cast<size_t>(k)].second, area));
       }
+      generate_cpu_s += ProcessCpuSeconds() - g0;
       const auto t0 = Clock::now();
       const double c0 = ThreadCpuSeconds();
-      if (n >= 1000000) {  // Progress inside a batch (the one-batch import is one Apply).
-        batch.progress_every_upserts = 1000000;
-        batch.progress = [&, start](int64_t upserts_written) {
-          const int64_t done = start + upserts_written;
-          std::fprintf(stderr, "  %lld/%lld written, not committed (%.0f landmarks/s)\n",
-                       static_cast<long long>(done), static_cast<long long>(n),
-                       done / (write_s + Seconds(t0, Clock::now())));
-        };
-      }
+      // Progress inside a batch (the one-batch import is one Apply): a line per million, and
+      // the CPU time at the last call, which splits the rows from the index rebuild.
+      int64_t last_written = 0;
+      double last_cpu_s = 0.0;
+      const int64_t batch_n = end - start;
+      batch.progress_every_upserts = std::max<int64_t>(1, batch_n / 100);
+      batch.progress = [&, start](int64_t upserts_written) {
+        last_written = upserts_written;
+        last_cpu_s = ThreadCpuSeconds() - c0;
+        const int64_t done = start + upserts_written;
+        if (done % 1000000 != 0) return;
+        std::fprintf(stderr, "  %lld/%lld written, not committed (%.0f landmarks/s)\n",
+                     static_cast<long long>(done), static_cast<long long>(n),
+                     done / (write_s + Seconds(t0, Clock::now())));
+      };
       RL_RETURN_IF_ERROR(store->Apply(batch).status());
-      write_cpu_s += ThreadCpuSeconds() - c0;
+      const double apply_cpu_s = ThreadCpuSeconds() - c0;
+      const double rows_cpu_s =
+          last_written > 0 ? last_cpu_s * static_cast<double>(batch_n) / last_written : apply_cpu_s;
+      row.rows_cpu_s += rows_cpu_s;
+      row.index_commit_cpu_s += apply_cpu_s - rows_cpu_s;
+      write_cpu_s += apply_cpu_s;
       write_s += Seconds(t0, Clock::now());
       if (n >= 1000000 && (end % 1000000 == 0 || end == n)) {
         std::fprintf(stderr, "  %lld/%lld written (%.0f landmarks/s)\n", static_cast<long long>(end),
@@ -163,11 +188,13 @@ StatusOr<Row> RunOne(int64_t n, const std::string& dir, int64_t queries, double 
     const auto t0 = Clock::now();
     const double c0 = ThreadCpuSeconds();
     store.reset();
-    write_cpu_s += ThreadCpuSeconds() - c0;
+    row.close_cpu_s = ThreadCpuSeconds() - c0;
+    write_cpu_s += row.close_cpu_s;
     write_s += Seconds(t0, Clock::now());
     row.import_s = write_s;
     row.rate = n / write_s;
     row.cpu_rate = n / write_cpu_s;
+    row.process_cpu_rate = n / (ProcessCpuSeconds() - p0 - generate_cpu_s);
   }
   row.bytes = FileSize(path) + FileSize(path + "-wal");
   MapStoreOptions ro;
@@ -265,8 +292,9 @@ int RunBenchScaleCommand(int argc, const char* const* argv) {
   }
   std::printf("| landmarks | import s | landmarks/s | landmarks/CPU-s | bytes/landmark | tiles | landmarks/tile | "
               "GetTile p50 ms | GetTile p99 ms | GetTile CPU p50 ms | GetTile CPU p99 ms | "
-              "bbox 200 m p50 ms | bbox p99 ms |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "bbox 200 m p50 ms | bbox p99 ms | rows CPU-s | index+commit CPU-s | close CPU-s | "
+              "landmarks/process-CPU-s |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   for (double s : sizes.value()) {
     const int64_t n = static_cast<int64_t>(std::llround(s));
@@ -280,11 +308,13 @@ int RunBenchScaleCommand(int argc, const char* const* argv) {
       std::fprintf(stderr, "error: size %lld: %s\n", static_cast<long long>(n), r.status().ToString().c_str());
       return 1;
     }
-    std::printf("| %lld | %.2f | %.0f | %.0f | %.0f | %lld | %.1f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n",
+    std::printf("| %lld | %.2f | %.0f | %.0f | %.0f | %lld | %.1f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f "
+                "| %.2f | %.2f | %.2f | %.0f |\n",
                 static_cast<long long>(r->n), r->import_s, r->rate, r->cpu_rate,
                 static_cast<double>(r->bytes) / r->n, static_cast<long long>(r->tiles),
                 r->landmarks_per_tile, r->tile_p50_ms, r->tile_p99_ms, r->tile_cpu_p50_ms,
-                r->tile_cpu_p99_ms, r->bbox_p50_ms, r->bbox_p99_ms);
+                r->tile_cpu_p99_ms, r->bbox_p50_ms, r->bbox_p99_ms, r->rows_cpu_s,
+                r->index_commit_cpu_s, r->close_cpu_s, r->process_cpu_rate);
     std::fflush(stdout);
   }
   return 0;
