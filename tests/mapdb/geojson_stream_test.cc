@@ -238,6 +238,28 @@ TEST(GeoJsonStream, DriveLogMapReadsAsTheWholeDocumentReaderReadsIt) {
   }
 }
 
+TEST(GeoJsonStream, DriveLogFileIsImportedInOnePassWithProgress) {
+  const std::string path = WriteTempFile("map.geojson", kSmall);
+  auto store = testing::MakeTempStore();
+  ImportOptions options;
+  options.read_chunk_bytes = 16;
+  std::vector<ImportReadProgress> calls;
+  options.read_progress = [&calls](const ImportReadProgress& p) { calls.push_back(p); };
+  const ImportReport r = ImportMapFile(path, store.get(), options).value();
+  EXPECT_EQ(r.format, ImportFormat::kLandmarkMapGeoJson);
+  EXPECT_EQ(r.added, 2);
+  ASSERT_GE(calls.size(), std::string_view(kSmall).size() / 16);
+  for (const ImportReadProgress& p : calls) EXPECT_EQ(p.pass, 1);  // Detected while reading.
+  EXPECT_TRUE(calls.back().done);
+  EXPECT_EQ(calls.back().features_read, 2);
+  EXPECT_EQ(calls.back().bytes_read, static_cast<int64_t>(std::string_view(kSmall).size()));
+  EXPECT_EQ(calls.back().bytes_total, calls.back().bytes_read);
+  // Again: nothing changes.
+  const ImportReport again = ImportMapFile(path, store.get(), {}).value();
+  EXPECT_EQ(again.unchanged, 2);
+  EXPECT_EQ(again.last_revision, Revision(0));
+}
+
 uint64_t Fnv1a(std::string_view s) {
   uint64_t h = 0xcbf29ce484222325ull;
   for (const char c : s) {
