@@ -35,7 +35,7 @@
 # The drives run one after the other, minutes apart (the localizer stamps a simulated drive with
 # the wall clock), so the merge runs with --min-unseen-span-s 0: the persistence model's demand
 # that the misses spread over an hour (mapdb/MERGE.md) stands for drives on different days, which
-# these are meant to be; the other conditions (P(exists) < 0.05, 3 distinct drives) stay.
+# these are meant to be; the other conditions (P(exists) < 0.05, 2 distinct drives) stay.
 # Exit status: 0 when the experiment ran (whatever the figures), else 1 with the reason.
 set -euo pipefail
 
