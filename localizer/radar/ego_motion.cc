@@ -373,26 +373,45 @@ std::vector<int> SelectInliers(const std::vector<Equation>& eqs, const Eigen::Ve
   return idx;
 }
 
-// Normal equations of the weighted least squares of Eq. (odo_overall) (azimuths as measured).
-struct NormalEquations {
-  // The six distinct entries of the symmetric sum w g g^T, and sum w y g.
-  double xx = 0.0, xy = 0.0, xz = 0.0, yy = 0.0, yz = 0.0, zz = 0.0;
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  void Add(const Equation& e, double weight) {
-    Add(e.c, e.s, e.obs.sensor_x_m, e.obs.sensor_y_m, e.obs.velocity_mps, weight);
-  }
+// The sums of the normal equations of the weighted least squares of Eq. (odo_overall)
+// (azimuths as measured): the six distinct entries of the symmetric sum w g g^T, and sum w y g.
+// T: double, or two lanes of doubles (Double2, below) summed at the end.
+template <typename T>
+struct NormalSums {
+  T xx{}, xy{}, xz{}, yy{}, yz{}, zz{}, b0{}, b1{}, b2{};
   // The equation y = [x_j s - y_j c, c, s] . x with weight w (c, s: cos/sin of its azimuth).
-  void Add(double c, double s, double sensor_x_m, double sensor_y_m, double y, double weight) {
-    const double g0 = sensor_x_m * s - sensor_y_m * c;  // Equation::Gradient().
-    const double w0 = weight * g0, w1 = weight * c, w2 = weight * s;
+  void Add(T c, T s, T sensor_x_m, T sensor_y_m, T y, T weight) {
+    const T g0 = sensor_x_m * s - sensor_y_m * c;  // Equation::Gradient().
+    const T w0 = weight * g0, w1 = weight * c, w2 = weight * s;
     xx += w0 * g0;
     xy += w0 * c;
     xz += w0 * s;
     yy += w1 * c;
     yz += w1 * s;
     zz += w2 * s;
-    b += Eigen::Vector3d(w0 * y, w1 * y, w2 * y);
+    b0 += w0 * y;
+    b1 += w1 * y;
+    b2 += w2 * y;
   }
+};
+
+struct NormalEquations : NormalSums<double> {
+  using NormalSums<double>::Add;
+  void Add(const Equation& e, double weight) {
+    Add(e.c, e.s, e.obs.sensor_x_m, e.obs.sensor_y_m, e.obs.velocity_mps, weight);
+  }
+  void operator+=(const NormalSums<double>& o) {
+    xx += o.xx;
+    xy += o.xy;
+    xz += o.xz;
+    yy += o.yy;
+    yz += o.yz;
+    zz += o.zz;
+    b0 += o.b0;
+    b1 += o.b1;
+    b2 += o.b2;
+  }
+  Eigen::Vector3d B() const { return Eigen::Vector3d(b0, b1, b2); }
   Eigen::Matrix3d Matrix() const {
     Eigen::Matrix3d a;
     a << xx, xy, xz, xy, yy, yz, xz, yz, zz;
@@ -408,14 +427,14 @@ bool SolveNormalEquations(const NormalEquations& ne, bool fix_vy, double fixed_v
   if (fix_vy) {
     const Eigen::Matrix2d n2 = a.topLeftCorner<2, 2>();
     if (std::abs(n2.determinant()) < 1e-12) return false;
-    const Eigen::Vector2d rhs = ne.b.head<2>() - fixed_vy * a.block<2, 1>(0, 2);
+    const Eigen::Vector2d rhs = ne.B().head<2>() - fixed_vy * a.block<2, 1>(0, 2);
     x->head<2>() = n2.ldlt().solve(rhs);
     (*x)[2] = fixed_vy;
     return x->allFinite();
   }
   Eigen::FullPivLU<Eigen::Matrix3d> lu(a);
   if (lu.rank() < 3) return false;
-  *x = lu.solve(ne.b);
+  *x = lu.solve(ne.B());
   return x->allFinite();
 }
 
@@ -508,34 +527,20 @@ void NormalisedResidualsSquared(const BandRows& rows, const Eigen::Vector3d& x,
   }
 }
 
-// The sums of NormalEquations in two lanes (even and odd equations), added at the end.
-struct NormalEquations2 {
-  Double2 xx{}, xy{}, xz{}, yy{}, yz{}, zz{}, b0{}, b1{}, b2{};
-  void Add(Double2 c, Double2 s, Double2 sensor_x_m, Double2 sensor_y_m, Double2 y, Double2 w) {
-    const Double2 g0 = sensor_x_m * s - sensor_y_m * c;  // Equation::Gradient().
-    const Double2 w0 = w * g0, w1 = w * c, w2 = w * s;
-    xx += w0 * g0;
-    xy += w0 * c;
-    xz += w0 * s;
-    yy += w1 * c;
-    yz += w1 * s;
-    zz += w2 * s;
-    b0 += w0 * y;
-    b1 += w1 * y;
-    b2 += w2 * y;
-  }
-  NormalEquations Sum() const {
-    NormalEquations ne;
-    ne.xx = xx[0] + xx[1];
-    ne.xy = xy[0] + xy[1];
-    ne.xz = xz[0] + xz[1];
-    ne.yy = yy[0] + yy[1];
-    ne.yz = yz[0] + yz[1];
-    ne.zz = zz[0] + zz[1];
-    ne.b = Eigen::Vector3d(b0[0] + b0[1], b1[0] + b1[1], b2[0] + b2[1]);
-    return ne;
-  }
-};
+// The two lanes (even and odd equations) of NormalSums<Double2> added.
+NormalEquations SumLanes(const NormalSums<Double2>& l) {
+  NormalEquations ne;
+  ne.xx = l.xx[0] + l.xx[1];
+  ne.xy = l.xy[0] + l.xy[1];
+  ne.xz = l.xz[0] + l.xz[1];
+  ne.yy = l.yy[0] + l.yy[1];
+  ne.yz = l.yz[0] + l.yz[1];
+  ne.zz = l.zz[0] + l.zz[1];
+  ne.b0 = l.b0[0] + l.b0[1];
+  ne.b1 = l.b1[0] + l.b1[1];
+  ne.b2 = l.b2[0] + l.b2[1];
+  return ne;
+}
 
 // SelectInliers and the effective-variance normal equations over the selected equations, both
 // at x, in one pass (one step of the re-selection loop). `fix_vy`: fewer than two radars with
@@ -546,7 +551,7 @@ void SelectInliersAndNormalEquations(BandRows* rows, const Eigen::Vector3d& x, d
                                      std::vector<int>* per_slot) {
   const size_t n = rows->y.size();
   const double k2 = k * k;
-  NormalEquations2 sums;
+  NormalSums<Double2> sums;
   const Double2 x0 = {x[0], x[0]}, x1 = {x[1], x[1]}, x2 = {x[2], x[2]};
   const Double2 k2v = {k2, k2}, zero = {0.0, 0.0}, one = {1.0, 1.0};
   size_t i = 0;
@@ -570,14 +575,8 @@ void SelectInliersAndNormalEquations(BandRows* rows, const Eigen::Vector3d& x, d
     }
     rows->in[i] = in;
   }
-  *ne = sums.Sum();
-  ne->xx += tail.xx;
-  ne->xy += tail.xy;
-  ne->xz += tail.xz;
-  ne->yy += tail.yy;
-  ne->yz += tail.yz;
-  ne->zz += tail.zz;
-  ne->b += tail.b;
+  *ne = SumLanes(sums);
+  *ne += tail;
   idx->resize(n);
   int* out = idx->data();
   int count = 0;
