@@ -1,10 +1,10 @@
 // `localizer run --drive DIR --out DIR [--map FILE|http://HOST:PORT|none] [--sensors LIST]
 // [--initial-pose E,N,YAW]`: graph-based localization (or, without a map, SLAM) of a drive, paper
 // Sec. III-A. Writes poses.csv (20 Hz, with covariance), odometry.csv (when the radar odometry
-// runs), landmarks.geojson (landmark states with their map association, and the new ones) and
-// run_summary.json, and prints the summary. With a map server (`--map http://...`) the map comes
-// from its tiles around the vehicle and the observations of the drive go back to it
-// (run_fleet.h).
+// runs), landmarks.geojson (landmark states with their map association, and the new ones),
+// map_associations.csv (every map association decision, for diagnosis) and run_summary.json,
+// and prints the summary. With a map server (`--map http://...`) the map comes from its tiles
+// around the vehicle and the observations of the drive go back to it (run_fleet.h).
 
 #include <chrono>
 #include <cstdlib>
@@ -33,6 +33,7 @@ struct RunArgs {
   int64_t window = 40;
   double rate_hz = 20.0;
   bool quiet = false;
+  bool no_map_consensus = false;
   // Map service (--map http://...).
   std::string map_cache, queue_dir, vehicle_id = "vehicle", drive_id, token;
   bool push = false, no_push = false;
@@ -73,6 +74,8 @@ int RunRunCommand(int argc, const char* const* argv) {
   flags.AddString("odometry", &args.odometry, "radar odometry file (odometry.csv) to use instead of computing it");
   flags.AddString("features", &args.features, "radar features file (features.csv) to use instead of computing them");
   flags.AddBool("quiet", &args.quiet, "no progress output");
+  flags.AddBool("no-map-consensus", &args.no_map_consensus,
+                "decide each radar map association alone, without the consensus test (ablation)");
   flags.AddString("map-cache", &args.map_cache, "tile cache folder for --map http:// (default: OUT/map_cache)");
   flags.AddDouble("map-wait", &args.map_wait_s, "seconds to wait for the map server before the first cycle");
   flags.AddBool("push", &args.push, "push observation batches to the map server (default with --map http://)");
@@ -113,6 +116,8 @@ int RunRunCommand(int argc, const char* const* argv) {
 
   slam::GraphLocalizerOptions options;
   options.window.max_poses = static_cast<int>(args.window);
+  options.record_map_events = true;  // map_associations.csv
+  options.map_consensus_enabled = !args.no_map_consensus;
   if (!args.initial_pose.empty()) {
     auto v = ParseNumberList(args.initial_pose, "--initial-pose", 3);
     if (!v.ok()) return fail(v.status());
@@ -232,6 +237,10 @@ int RunRunCommand(int argc, const char* const* argv) {
   auto geojson = LandmarksToGeoJson(landmarks, **projection);
   if (!geojson.ok()) return fail(geojson.status());
   if (Status s = WriteTextFile(args.out + "/landmarks.geojson", *geojson); !s.ok()) return fail(s);
+  if (Status s = WriteTextFile(args.out + "/map_associations.csv", MapEventsToCsv((*localizer)->map_events()));
+      !s.ok()) {
+    return fail(s);
+  }
 
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   int associated = 0;

@@ -292,6 +292,10 @@ StatusOr<RunInputs> LoadRunInputs(const io::DriveLog& log, const SensorSelection
           in.twists.push_back(FromOdometry(o, nullptr, options));
         }
       }
+      if (!need_scans && !in.radar_odometry.empty()) {  // No radar.csv read: the files give the span.
+        span(in.radar_odometry.front().t);
+        span(in.radar_odometry.back().t);
+      }
       in.notes.push_back("radar odometry read from " + options.odometry_file);
     } else if (!scans.empty()) {
       RL_RETURN_IF_ERROR(ComputeRadarOdometry(log, scans, options, &in, &sensors_used, progress));
@@ -309,6 +313,7 @@ StatusOr<RunInputs> LoadRunInputs(const io::DriveLog& log, const SensorSelection
         o.p1_in_vehicle = f.p1_in_vehicle;
         o.sigma_m = f.sigma_m.value_or(0.0);
         ++in.radar_features;
+        if (!need_scans) span(f.t);
       }
       for (auto& [t, b] : grouped) in.batches.push_back(std::move(b));
       in.notes.push_back("radar features read from " + options.features_file);

@@ -1,6 +1,7 @@
 #include "localizer/app/run_outputs.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 
 namespace rl::app {
@@ -14,6 +15,31 @@ json::Value LonLat(const LatLon& p) {
 }
 
 }  // namespace
+
+std::string MapEventsToCsv(const std::vector<slam::MapAssociationEvent>& events) {
+  std::string out = "t,event,state,kind,map_id,chi2,observations,ax,ay,bx,by,max,may,mbx,mby,east,north,yaw_rad\n";
+  char buf[512];
+  for (const slam::MapAssociationEvent& e : events) {
+    const char* event = e.kind == slam::MapAssociationEvent::Kind::kAssociated ? "associated" : "rejected_inconsistent";
+    const char* kind = e.state_kind == ObservationKind::kPoint ? "point" : "line";
+    std::snprintf(buf, sizeof(buf), "%.6f,%s,%lld,%s,", e.t.seconds, event, static_cast<long long>(e.state), kind);
+    out += buf;
+    if (e.map_id.find_first_of(",\"\n") == std::string::npos) {
+      out += e.map_id;
+    } else {  // RFC 4180 quoting.
+      out += '"';
+      for (char c : e.map_id) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+      out += '"';
+    }
+    std::snprintf(buf, sizeof(buf), ",%.4f,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.6f\n", e.chi2,
+                  e.num_observations, e.state_in_map.a.x(), e.state_in_map.a.y(), e.state_in_map.b.x(),
+                  e.state_in_map.b.y(), e.map_geometry.a.x(), e.map_geometry.a.y(), e.map_geometry.b.x(),
+                  e.map_geometry.b.y(), e.T_map_node.translation().x(), e.T_map_node.translation().y(),
+                  e.T_map_node.yaw());
+    out += buf;
+  }
+  return out;
+}
 
 StatusOr<std::string> LandmarksToGeoJson(const std::vector<slam::LandmarkState>& landmarks,
                                          const Projection& projection) {
@@ -95,6 +121,8 @@ json::Value SummaryToJson(const slam::GraphLocalizerSummary& s) {
   v["map_associations"] = s.map_associations;
   v["map_ambiguous"] = s.map_ambiguous;
   v["map_rejected_inconsistent"] = s.map_rejected_inconsistent;
+  v["map_consensus_too_few"] = s.map_consensus_too_few;
+  v["map_consensus_ambiguous"] = s.map_consensus_ambiguous;
   v["landmarks_forgotten"] = s.landmarks_forgotten;
   v["init_map_attempts"] = s.init_map_attempts;
   json::Value outcomes = json::Value::MakeObject();

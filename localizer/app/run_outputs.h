@@ -19,6 +19,12 @@ namespace rl::app {
 StatusOr<std::string> LandmarksToGeoJson(const std::vector<slam::LandmarkState>& landmarks,
                                          const Projection& projection);
 
+// map_associations.csv: one row per map association decision (GraphLocalizer::map_events()),
+// geometry in the local frame m: t, event, state, kind, map_id, chi2, observations, the state's
+// point or extent (ax, ay, bx, by), the map point or segment (max, may, mbx, mby), and the node
+// pose estimate (east, north, yaw_rad).
+std::string MapEventsToCsv(const std::vector<slam::MapAssociationEvent>& events);
+
 // Median / p90 / p99 / max of a list of times (ms).
 json::Value TimeDistribution(std::vector<double> ms);
 

@@ -9,6 +9,7 @@ add_library(rl_slam
   motion_integrator.cc
   rigid_alignment.cc
   map_alignment.cc
+  map_consensus.cc
   landmark_grid.cc
   sliding_window_graph.cc
   graph_localizer.cc

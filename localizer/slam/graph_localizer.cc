@@ -18,12 +18,15 @@ Status GraphLocalizerOptions::Validate() const {
   RL_RETURN_IF_ERROR(window.Validate());
   RL_RETURN_IF_ERROR(motion.Validate());
   RL_RETURN_IF_ERROR(association.Validate());
+  RL_RETURN_IF_ERROR(map_consensus.Validate());
   for (double v : {max_node_interval_s, radar_sigma_m, lidar_sigma_m, camera_sigma_m, camera_bearing_sigma_rad,
                    gnss_default_sigma_m,
                    gnss_min_sigma_m, map_search_radius_m, map_consistency_chi2, initial_pose_sigma_m,
                    initial_pose_sigma_yaw_rad, init_gnss_window_s, init_landmark_window_s,
                    divergence_distance_m, identified_outlier_distance_m, new_landmark_min_chi2,
-                   map_support_window_s, map_support_chi2, map_support_ratio, local_search_radius_m,
+                   map_support_window_s, map_support_chi2, map_consensus_anchor_window_s,
+                   map_consensus_gate_min_sigma_m, map_consensus_gate_max_sigma_m, map_consensus_min_yaw_rad,
+                   map_consensus_max_yaw_rad, map_support_ratio, local_search_radius_m,
                    local_grid_cell_m, init_map_window_s, init_map_max_window_s, init_map_merge_m,
                    init_map_min_radius_m,
                    init_map_max_sigma_m, map_alignment.yaw_step_rad, map_alignment.bin_m,
@@ -163,14 +166,14 @@ std::optional<GraphLocalizer::Output> GraphLocalizer::Update(Timestamp t) {
   ++summary_.solves;
   summary_.solver_iterations += r1.iterations;
   const int before = summary_.map_associations;
-  AssociateToMap(pose_cov);
+  AssociateToMap(t, pose_cov);
   if (summary_.map_associations > before) {
     const SolveReport r2 = graph_.Solve();
     ++summary_.solves;
     summary_.solver_iterations += r2.iterations;
   }
   const int rejected_before = summary_.map_rejected_inconsistent;
-  CheckMapConsistency();
+  CheckMapConsistency(t);
   const int rejected_now = summary_.map_rejected_inconsistent - rejected_before;
   RefreshLandmarkStates();
   OnLandmarksLeft(graph_.MarginalizeOldPoses());

@@ -26,6 +26,7 @@
 #include "localizer/slam/association.h"
 #include "localizer/slam/landmark_grid.h"
 #include "localizer/slam/map_alignment.h"
+#include "localizer/slam/map_consensus.h"
 #include "localizer/slam/map_index.h"
 #include "localizer/slam/motion_integrator.h"
 #include "localizer/slam/slam_types.h"
@@ -71,6 +72,21 @@ struct GraphLocalizerOptions {
   double map_consistency_chi2 = 25.0;    // After a solve, a map prior worse than this is dropped.
   int confirm_observations = 3;          // Landmarks seen fewer times are forgotten when they leave.
   double new_landmark_min_chi2 = 25.0;   // No new landmark this close to an existing one.
+  // The pairs that pass the individual gate must agree on one correction of the window with
+  // the map associations made in the last map_consensus_anchor_window_s (map_consensus.h).
+  // Off: each pair is decided alone (gate, runner-up margin, exclusivity).
+  bool map_consensus_enabled = true;
+  MapConsensusOptions map_consensus;
+  double map_consensus_anchor_window_s = 5.0;
+  // With the consensus, the individual gate uses the pose's position sigma clamped to
+  // [min, max] and corrections rotating up to 3 sigma of the heading clamped to [min, max]: the
+  // covariance of a radar-only window is over-confident after a few map matches (a 1 m drift
+  // then fails a 0.1 m gate) and grows to tens of metres between them (every map landmark in
+  // a street then passes). The consensus, not the gate, decides.
+  double map_consensus_gate_min_sigma_m = 1.0;
+  double map_consensus_gate_max_sigma_m = 5.0;
+  double map_consensus_min_yaw_rad = 0.05;
+  double map_consensus_max_yaw_rad = 0.2;
 
   // Initialisation (first successful one wins: initial pose, GNSS, identified landmarks, or,
   // with neither map nor GNSS, the identity = mapping in the frame of the first pose).
@@ -114,7 +130,27 @@ struct GraphLocalizerOptions {
   int divergence_consecutive_with_map_support = 150;  // 30 s of 5 Hz fixes.
   double identified_outlier_distance_m = 1.5;
 
+  // Keep a MapAssociationEvent for every map association and rejection (diagnosis; memory grows
+  // with the drive, a few hundred events per minute of radar).
+  bool record_map_events = false;
+
   Status Validate() const;
+};
+
+// One map association decision, for diagnosis: when a landmark state was tied to a map landmark
+// (or its prior dropped), with the geometry in m and the pose estimate of the node at that time.
+struct MapAssociationEvent {
+  enum class Kind { kAssociated, kRejectedInconsistent };
+  Kind kind = Kind::kAssociated;
+  Timestamp t;
+  LandmarkStateId state = 0;
+  ObservationKind state_kind = ObservationKind::kPoint;
+  std::string map_id;
+  double chi2 = 0.0;                    // Gate chi2 (associated) or prior chi2 (rejected).
+  int num_observations = 0;
+  Segment2 state_in_map;                // Point: a == b; line: the extent's end points.
+  Segment2 map_geometry;                // Point: a == b; line: the map segment.
+  SE2 T_map_node;                       // The newest node's estimate at that time.
 };
 
 struct GraphLocalizerSummary {
@@ -137,6 +173,9 @@ struct GraphLocalizerSummary {
   int map_associations = 0;
   int map_ambiguous = 0;
   int map_rejected_inconsistent = 0;
+  // Updates whose candidate pairs found no consensus (map_consensus.h), by reason.
+  int map_consensus_too_few = 0;
+  int map_consensus_ambiguous = 0;
   int landmarks_forgotten = 0;
   // Map alignment before initialisation (map_alignment.h): attempts and why each ended.
   int init_map_attempts = 0;
@@ -170,6 +209,8 @@ class GraphLocalizer {
   // Landmark states seen at least confirm_observations times (or map-associated).
   std::vector<LandmarkState> Landmarks() const;
   const MapIndex* map() const { return map_.get(); }
+  // Empty unless options.record_map_events.
+  const std::vector<MapAssociationEvent>& map_events() const { return map_events_; }
 
  private:
   struct PendingGnss {
@@ -193,8 +234,10 @@ class GraphLocalizer {
   NodeId CreateNode(Timestamp t);
   void AttachGnss(NodeId node, const SE2& T_map_node);
   void AttachObservations(NodeId node, const SE2& T_map_node, const Eigen::Matrix3d& pose_cov);
-  void AssociateToMap(const Eigen::Matrix3d& pose_cov);
-  void CheckMapConsistency();
+  void AssociateToMap(Timestamp t, const Eigen::Matrix3d& pose_cov);
+  void CheckMapConsistency(Timestamp t);
+  void RecordMapEvent(MapAssociationEvent::Kind kind, Timestamp t, const LandmarkState& s, const MapCandidate& c,
+                      double chi2);
   // Whether the map backs the estimate at t (rejected_now: map priors dropped in this update).
   bool MapSupports(Timestamp t, int rejected_now) const;
   void RefreshLandmarkStates();
@@ -222,6 +265,7 @@ class GraphLocalizer {
   std::map<LandmarkStateId, MapCandidate> map_match_;  // Landmark state -> map landmark (segment).
   std::map<LandmarkStateId, double> info_sum_;    // Isotropic information of each state (1/m^2).
   LandmarkStateId next_landmark_ = 1;
+  std::vector<MapAssociationEvent> map_events_;
 
   std::vector<GnssMeasurement> pending_gnss_;
   std::vector<ObservationBatch> pending_batches_;

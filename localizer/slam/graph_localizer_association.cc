@@ -2,6 +2,7 @@
 // association (landmark states -> map landmarks), paper Sec. III-A steps 1 and 2.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "localizer/slam/graph_localizer.h"
@@ -209,23 +210,39 @@ void GraphLocalizer::AttachObservations(NodeId node, const SE2& T_map_node, cons
   }
 }
 
-void GraphLocalizer::AssociateToMap(const Eigen::Matrix3d& pose_cov) {
+void GraphLocalizer::AssociateToMap(Timestamp t, const Eigen::Matrix3d& pose_cov) {
   if (!map_) return;
   const double pose_var = 0.5 * pose_cov.topLeftCorner<2, 2>().trace();
-  for (ObservationKind kind : {ObservationKind::kPoint, ObservationKind::kLine}) {
+  const double consensus_pose_var = std::clamp(pose_var, std::pow(options_.map_consensus_gate_min_sigma_m, 2),
+                                               std::pow(options_.map_consensus_gate_max_sigma_m, 2));
+  // Radar-first states (no class: any pole, tree or corner fits) go through the consensus;
+  // lidar and camera states carry their class and centimetre precision, and are decided alone.
+  auto by_consensus = [&](const LandmarkState& s) {
+    return options_.map_consensus_enabled && s.first_source == MeasurementSource::kRadar && !s.landmark_class;
+  };
+  // The candidates of one kind: pairs that pass the individual gate (absolute pose uncertainty).
+  struct KindCandidates {
     std::vector<LandmarkStateId> queries;
     std::vector<CandidatePair> pairs;
     std::vector<MapCandidate> target_geometry;  // Best segment per (query, map landmark).
     std::map<std::pair<int, int>, int> pair_index;
+  };
+  std::array<KindCandidates, 2> candidates;  // Decided alone.
+  std::array<KindCandidates, 2> radar_candidates;  // Decided by the consensus.
+  const std::array<ObservationKind, 2> kinds = {ObservationKind::kPoint, ObservationKind::kLine};
+  for (int k = 0; k < 2; ++k) {
+    const ObservationKind kind = kinds[k];
     for (const LandmarkStateId id : graph_.Landmarks()) {
       const LandmarkState& s = landmarks_.at(id);
       if (s.kind != kind || s.map_id.has_value() || s.sensor_id.has_value() ||
           s.num_observations < options_.min_observations_for_map) {
         continue;
       }
-      const double lm_var = 1.0 / info_sum_.at(id) + pose_var;
-      const int q = static_cast<int>(queries.size());
-      queries.push_back(id);
+      const bool consensus = by_consensus(s);
+      KindCandidates& kc = consensus ? radar_candidates[k] : candidates[k];
+      const double lm_var = 1.0 / info_sum_.at(id) + (consensus ? consensus_pose_var : pose_var);
+      const int q = static_cast<int>(kc.queries.size());
+      kc.queries.push_back(id);
       Eigen::Vector2d center = s.value;
       double radius = options_.map_search_radius_m + 3.0 * std::sqrt(lm_var);
       if (kind == ObservationKind::kLine) {
@@ -251,34 +268,128 @@ void GraphLocalizer::AssociateToMap(const Eigen::Matrix3d& pose_cov) {
         if (!(chi2 <= options_.association.gate_chi2)) continue;
         // One pair per map landmark (the best of its segments).
         auto key = std::make_pair(q, c.landmark_index);
-        auto it = pair_index.find(key);
-        if (it == pair_index.end()) {
-          pair_index[key] = static_cast<int>(pairs.size());
-          pairs.push_back({q, c.landmark_index, chi2});
-          target_geometry.push_back(c);
-        } else if (chi2 < pairs[it->second].chi2) {
-          pairs[it->second].chi2 = chi2;
-          target_geometry[it->second] = c;
+        auto it = kc.pair_index.find(key);
+        if (it == kc.pair_index.end()) {
+          kc.pair_index[key] = static_cast<int>(kc.pairs.size());
+          kc.pairs.push_back({q, c.landmark_index, chi2});
+          kc.target_geometry.push_back(c);
+        } else if (chi2 < kc.pairs[it->second].chi2) {
+          kc.pairs[it->second].chi2 = chi2;
+          kc.target_geometry[it->second] = c;
         }
       }
     }
-    const auto decisions = Associate(static_cast<int>(queries.size()), pairs,
-                                     /*exclusive_targets=*/kind == ObservationKind::kPoint, options_.association);
-    for (int q = 0; q < static_cast<int>(queries.size()); ++q) {
+  }
+  auto associate = [&](LandmarkStateId id, const MapCandidate& c, double chi2) {
+    LandmarkState& s = landmarks_.at(id);
+    s.map_id = map_->landmarks()[c.landmark_index].id;
+    map_match_[s.id] = c;
+    if (s.kind == ObservationKind::kPoint) map_holder_[c.landmark_index] = s.id;
+    SetMapPriorFor(s, c);
+    ++summary_.map_associations;
+    RecordMapEvent(MapAssociationEvent::Kind::kAssociated, t, s, c, chi2);
+  };
+
+  // Decided alone: gate, runner-up margin, exclusivity (association.h).
+  for (int k = 0; k < 2; ++k) {
+    const KindCandidates& kc = candidates[k];
+    const auto decisions = Associate(static_cast<int>(kc.queries.size()), kc.pairs,
+                                     /*exclusive_targets=*/kinds[k] == ObservationKind::kPoint, options_.association);
+    for (int q = 0; q < static_cast<int>(kc.queries.size()); ++q) {
       if (decisions[q].outcome == AssociationOutcome::kAmbiguous) ++summary_.map_ambiguous;
       if (decisions[q].outcome != AssociationOutcome::kAssociated) continue;
-      LandmarkState& s = landmarks_.at(queries[q]);
-      const MapCandidate c = target_geometry[pair_index.at({q, decisions[q].b})];
-      s.map_id = map_->landmarks()[c.landmark_index].id;
-      map_match_[s.id] = c;
-      if (kind == ObservationKind::kPoint) map_holder_[c.landmark_index] = s.id;
-      SetMapPriorFor(s, c);
-      ++summary_.map_associations;
+      associate(kc.queries[q], kc.target_geometry[kc.pair_index.at({q, decisions[q].b})], decisions[q].chi2);
     }
+  }
+
+  // Consensus (map_consensus.h): the new pairs and the recent associations (anchors) must agree
+  // on one correction of the window. Queries are numbered points first, then lines, then anchors.
+  std::vector<ConsensusPair> pairs;
+  std::vector<std::pair<int, int>> origin;  // (kind, pair) of each non-anchor consensus pair.
+  auto geometry_of = [&](const LandmarkState& s) {
+    if (s.kind == ObservationKind::kPoint) return Segment2{s.value, s.value};
+    const auto [e0, e1] = LineExtentEndpoints(s);
+    return Segment2{e0, e1};
+  };
+  auto sigma_of = [&](LandmarkStateId id, int landmark_index) {
+    return std::sqrt(1.0 / info_sum_.at(id) + std::pow(map_->SigmaOf(landmark_index), 2) +
+                     std::pow(options_.map_model_sigma_m, 2));
+  };
+  const int num_point_queries = static_cast<int>(radar_candidates[0].queries.size());
+  for (int k = 0; k < 2; ++k) {
+    const KindCandidates& kc = radar_candidates[k];
+    for (int j = 0; j < static_cast<int>(kc.pairs.size()); ++j) {
+      const CandidatePair& cp = kc.pairs[j];
+      const LandmarkStateId id = kc.queries[cp.a];
+      const LandmarkState& s = landmarks_.at(id);
+      ConsensusPair p;
+      p.query = (k == 0 ? 0 : num_point_queries) + cp.a;
+      p.target = cp.b;
+      p.kind = s.kind;
+      p.state_in_map = geometry_of(s);
+      p.map_geometry = map_->SegmentOf(kc.target_geometry[j]);
+      p.sigma_m = sigma_of(id, cp.b);
+      p.gate_chi2 = cp.chi2;
+      pairs.push_back(p);
+      origin.emplace_back(k, j);
+    }
+  }
+  if (pairs.empty()) return;
+  int next_query = num_point_queries + static_cast<int>(radar_candidates[1].queries.size());
+  for (const LandmarkStateId id : graph_.Landmarks()) {
+    const LandmarkState& s = landmarks_.at(id);
+    auto match = map_match_.find(id);
+    if (match == map_match_.end() || !graph_.HasMapPrior(id) || s.sensor_id.has_value() ||
+        t - s.last_seen > options_.map_consensus_anchor_window_s) {
+      continue;
+    }
+    ConsensusPair p;
+    p.query = next_query++;
+    p.target = match->second.landmark_index;
+    p.anchor = true;
+    p.kind = s.kind;
+    p.state_in_map = geometry_of(s);
+    p.map_geometry = map_->SegmentOf(match->second);
+    p.sigma_m = sigma_of(id, p.target);
+    p.gate_chi2 = graph_.MapPriorChi2(id);
+    pairs.push_back(p);
+  }
+  const double max_yaw_rad = std::clamp(3.0 * std::sqrt(std::max(0.0, pose_cov(2, 2))),
+                                        options_.map_consensus_min_yaw_rad, options_.map_consensus_max_yaw_rad);
+  const MapConsensus consensus = FindMapConsensus(pairs, max_yaw_rad, options_.map_consensus);
+  if (consensus.outcome == MapConsensus::Outcome::kTooFewSupport) ++summary_.map_consensus_too_few;
+  if (consensus.outcome == MapConsensus::Outcome::kAmbiguous) ++summary_.map_consensus_ambiguous;
+  if (consensus.outcome != MapConsensus::Outcome::kAccepted) return;
+  for (size_t n = 0; n < consensus.associated_pairs.size(); ++n) {
+    const auto [k, j] = origin[consensus.associated_pairs[n]];
+    const KindCandidates& kc = radar_candidates[k];
+    associate(kc.queries[kc.pairs[j].a], kc.target_geometry[j], consensus.associated_chi2[n]);
   }
 }
 
-void GraphLocalizer::CheckMapConsistency() {
+void GraphLocalizer::RecordMapEvent(MapAssociationEvent::Kind kind, Timestamp t, const LandmarkState& s,
+                                    const MapCandidate& c, double chi2) {
+  if (!options_.record_map_events) return;
+  MapAssociationEvent e;
+  e.kind = kind;
+  e.t = t;
+  e.state = s.id;
+  e.state_kind = s.kind;
+  e.map_id = map_->landmarks()[c.landmark_index].id;
+  e.chi2 = chi2;
+  e.num_observations = s.num_observations;
+  if (s.kind == ObservationKind::kPoint) {
+    e.state_in_map = Segment2{s.value, s.value};
+  } else {
+    const auto [e0, e1] = LineExtentEndpoints(s);
+    e.state_in_map = Segment2{e0, e1};
+  }
+  e.map_geometry = map_->SegmentOf(c);
+  e.T_map_node = graph_.Pose(*graph_.Newest());
+  map_events_.push_back(e);
+}
+
+void GraphLocalizer::CheckMapConsistency(Timestamp t) {
   if (!map_) return;
   for (const LandmarkStateId id : graph_.Landmarks()) {
     LandmarkState& s = landmarks_.at(id);
@@ -288,6 +399,7 @@ void GraphLocalizer::CheckMapConsistency() {
     const double map_var = std::pow(map_->SigmaOf(c.landmark_index), 2) + std::pow(options_.map_model_sigma_m, 2);
     const double chi2 = graph_.MapPriorChi2(id) * map_var / (map_var + 1.0 / info_sum_.at(id));
     if (chi2 <= options_.map_consistency_chi2) continue;
+    RecordMapEvent(MapAssociationEvent::Kind::kRejectedInconsistent, t, s, c, chi2);
     graph_.RemoveMapPrior(id);
     map_blacklist_.insert({id, c.landmark_index});
     if (map_holder_.count(c.landmark_index) && map_holder_.at(c.landmark_index) == id) {

@@ -18,8 +18,10 @@ struct StaticScene {
 };
 
 // Runs 3 s at 10 Hz with the given extra observations (vehicle frame = map frame here).
-std::unique_ptr<GraphLocalizer> RunStatic(const std::vector<Observation>& extra, bool with_target_pole, double initial_error_m) {
+std::unique_ptr<GraphLocalizer> RunStatic(const std::vector<Observation>& extra, bool with_target_pole, double initial_error_m,
+                                          bool map_consensus = true) {
   GraphLocalizerOptions o;
+  o.map_consensus_enabled = map_consensus;
   o.initial_pose = SE2(initial_error_m, -initial_error_m, 0.0);
   auto loc = std::make_unique<GraphLocalizer>(o);
   StaticScene scene;
@@ -72,8 +74,9 @@ Observation Point(double x, double y) {
 }
 
 TEST(WrongAssociation, ParkedCarBesideAPoleIsNotMatchedToIt) {
+  for (bool consensus : {true, false}) {
   for (double initial_error : {0.0, 0.5}) {
-    const auto loc = RunStatic({Point(7.2, 3.0)}, /*with_target_pole=*/true, initial_error);
+    const auto loc = RunStatic({Point(7.2, 3.0)}, /*with_target_pole=*/true, initial_error, consensus);
     const auto landmarks = loc->Landmarks();
     const LandmarkState* pole = Near(landmarks, {6.0, 3.0}, ObservationKind::kPoint);
     const LandmarkState* car = Near(landmarks, {7.2, 3.0}, ObservationKind::kPoint);
@@ -82,10 +85,13 @@ TEST(WrongAssociation, ParkedCarBesideAPoleIsNotMatchedToIt) {
     ASSERT_NE(pole, car);
     EXPECT_EQ(pole->map_id.value_or(""), "target") << initial_error;
     EXPECT_FALSE(car->map_id.has_value()) << initial_error;
-    // With the pose still uncertain, both fitted the map pole: the ambiguity test held it back.
-    if (initial_error > 0.0) {
+    // Without the consensus, with the pose still uncertain, both fitted the map pole: the
+    // ambiguity test held it back. With it, the four other poles fix the correction and the
+    // car lies outside the gate that follows.
+    if (initial_error > 0.0 && !consensus) {
       EXPECT_GT(loc->summary().map_ambiguous, 0);
     }
+  }
   }
 }
 
