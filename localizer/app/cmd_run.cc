@@ -33,7 +33,7 @@ struct RunArgs {
   int64_t window = 40;
   double rate_hz = 20.0;
   bool quiet = false;
-  bool no_map_consensus = false;
+  bool map_consensus = false;
   // Map service (--map http://...).
   std::string map_cache, queue_dir, vehicle_id = "vehicle", drive_id, token;
   bool push = false, no_push = false;
@@ -74,8 +74,8 @@ int RunRunCommand(int argc, const char* const* argv) {
   flags.AddString("odometry", &args.odometry, "radar odometry file (odometry.csv) to use instead of computing it");
   flags.AddString("features", &args.features, "radar features file (features.csv) to use instead of computing them");
   flags.AddBool("quiet", &args.quiet, "no progress output");
-  flags.AddBool("no-map-consensus", &args.no_map_consensus,
-                "decide each radar map association alone, without the consensus test (ablation)");
+  flags.AddBool("map-consensus", &args.map_consensus,
+                "radar map associations must agree on one rigid correction of the window (map_consensus.h; off by default)");
   flags.AddString("map-cache", &args.map_cache, "tile cache folder for --map http:// (default: OUT/map_cache)");
   flags.AddDouble("map-wait", &args.map_wait_s, "seconds to wait for the map server before the first cycle");
   flags.AddBool("push", &args.push, "push observation batches to the map server (default with --map http://)");
@@ -117,7 +117,7 @@ int RunRunCommand(int argc, const char* const* argv) {
   slam::GraphLocalizerOptions options;
   options.window.max_poses = static_cast<int>(args.window);
   options.record_map_events = true;  // map_associations.csv
-  options.map_consensus_enabled = !args.no_map_consensus;
+  options.map_consensus_enabled = args.map_consensus;
   if (!args.initial_pose.empty()) {
     auto v = ParseNumberList(args.initial_pose, "--initial-pose", 3);
     if (!v.ok()) return fail(v.status());

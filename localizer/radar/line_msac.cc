@@ -21,88 +21,34 @@ struct Line {
   double Distance(const Eigen::Vector2d& p) const { return normal.dot(p) - rho_m; }
 };
 
-// The cells of side radius_m around points[center] as nine ranges of grid positions (x cell
-// outer, y cell inner), each cell in index order.
-struct NearCells {
-  int begin[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
-  int end[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
-  int total = 0;  // Grid positions in the nine cells, active or not.
-};
-
-NearCells CellsAround(const FeatureCellGrid& grid, const Eigen::Vector2d& c) {
+// Active points within radius_m of points[center] (center excluded), cell by cell (x cell
+// outer, y cell inner) over the 3 x 3 cells of side radius_m around it, each cell in index order.
+void Near(const FeatureCellGrid& grid, const std::vector<Eigen::Vector2d>& points, int center,
+          double radius_m, const std::vector<char>& active, std::vector<int>* out) {
+  out->clear();
+  const Eigen::Vector2d& c = points[center];
   const FeatureCellGrid::Cell cell = grid.CellOf(c);
+  const std::vector<int>& order = grid.order();
+  const double radius2 = radius_m * radius_m;
   // One range per row (cells x - 1 .. x + 1), cut into its three cells.
   int cell_begin[3][4];  // [row][column]: the positions where the cells x - 1, x, x + 1 start, and the end.
   for (int r = 0; r < 3; ++r) {
     const auto [begin, end] = grid.RowRange(cell.x - 1, cell.x + 1, cell.y + r - 1);
-    cell_begin[r][0] = begin;
-    cell_begin[r][3] = end;
-    // The cell boundaries inside the row by binary search of the sorted keys.
-    for (int col = 1; col < 3; ++col) {
-      uint64_t first = 0, last = 0;
-      if (!FeatureCellGrid::RowKeys(cell.x + col - 1, cell.x + col - 1, cell.y + r - 1, &first, &last)) {
-        cell_begin[r][col] = cell.x + col - 1 < 0 ? begin : end;  // Beyond the clamped cells.
-        continue;
-      }
-      const auto& keys = grid.keys();
-      cell_begin[r][col] = static_cast<int>(
-          std::lower_bound(keys.begin() + cell_begin[r][col - 1], keys.begin() + end, first) - keys.begin());
+    int k = begin;
+    for (int col = 0; col < 3; ++col) {
+      cell_begin[r][col] = k;
+      while (k < end && grid.CellAt(k).x == cell.x + col - 1) ++k;
     }
+    cell_begin[r][3] = k;
   }
-  NearCells out;
   for (int col = 0; col < 3; ++col) {
     for (int r = 0; r < 3; ++r) {
-      out.begin[3 * col + r] = cell_begin[r][col];
-      out.end[3 * col + r] = cell_begin[r][col + 1];
-      out.total += cell_begin[r][col + 1] - cell_begin[r][col];
+      for (int k = cell_begin[r][col]; k < cell_begin[r][col + 1]; ++k) {
+        const int j = order[k];
+        if (j != center && active[j] && (points[j] - c).squaredNorm() <= radius2) out->push_back(j);
+      }
     }
   }
-  return out;
-}
-
-// Active points within radius_m of points[center] (center excluded), in the order of the cells.
-void Near(const FeatureCellGrid& grid, const std::vector<Eigen::Vector2d>& points, int center,
-          const NearCells& cells, double radius_m, const std::vector<char>& active, std::vector<int>* out) {
-  out->clear();
-  const Eigen::Vector2d& c = points[center];
-  const std::vector<int>& order = grid.order();
-  const double radius2 = radius_m * radius_m;
-  for (int q = 0; q < 9; ++q) {
-    for (int k = cells.begin[q]; k < cells.end[q]; ++k) {
-      const int j = order[k];
-      if (j != center && active[j] && (points[j] - c).squaredNorm() <= radius2) out->push_back(j);
-    }
-  }
-}
-
-// A uniformly drawn active point within radius_m of points[center] (center excluded), -1 when
-// there is none. Rejection sampling: a uniformly drawn grid position of the nine cells is kept
-// when it is such a point, which draws uniformly from them without listing them (the listing of
-// every neighbourhood was the largest cost of the sampling); after kMaxDraws rejections
-// (neighbourhoods mostly of removed or far points) the neighbourhood is listed.
-template <typename Rng>
-int RandomNeighbour(const FeatureCellGrid& grid, const std::vector<Eigen::Vector2d>& points, int center,
-                    double radius_m, const std::vector<char>& active, Rng& rng, std::vector<int>* scratch) {
-  constexpr int kMaxDraws = 16;
-  const NearCells cells = CellsAround(grid, points[center]);
-  if (cells.total <= 1) return -1;
-  const Eigen::Vector2d& c = points[center];
-  const double radius2 = radius_m * radius_m;
-  const std::vector<int>& order = grid.order();
-  std::uniform_int_distribution<int> draw(0, cells.total - 1);
-  for (int d = 0; d < kMaxDraws; ++d) {
-    int k = draw(rng);
-    int q = 0;
-    while (k >= cells.end[q] - cells.begin[q]) {
-      k -= cells.end[q] - cells.begin[q];
-      ++q;
-    }
-    const int j = order[cells.begin[q] + k];
-    if (j != center && active[j] && (points[j] - c).squaredNorm() <= radius2) return j;
-  }
-  Near(grid, points, center, cells, radius_m, active, scratch);
-  if (scratch->empty()) return -1;
-  return (*scratch)[std::uniform_int_distribution<size_t>(0, scratch->size() - 1)(rng)];
 }
 
 // MSAC cost (Torr & Zisserman 2000, Eq. 7: the truncated quadratic) over points given as
@@ -324,8 +270,9 @@ LineMsacResult ExtractLines(const std::vector<Eigen::Vector2d>& points,
     std::uniform_int_distribution<size_t> pick(0, remaining.size() - 1);
     for (int h = 0; h < options.max_hypotheses; ++h) {
       const int a = remaining[pick(rng)];
-      const int b = RandomNeighbour(grid, points, a, options.sample_radius_m, active, rng, &near);
-      if (b < 0) continue;
+      Near(grid, points, a, options.sample_radius_m, active, &near);
+      if (near.empty()) continue;
+      const int b = near[std::uniform_int_distribution<size_t>(0, near.size() - 1)(rng)];
       if ((points[b] - points[a]).squaredNorm() < 1e-12) continue;
       hypotheses.push_back(LineThrough(points[a], points[b]));
     }

@@ -74,8 +74,11 @@ struct GraphLocalizerOptions {
   double new_landmark_min_chi2 = 25.0;   // No new landmark this close to an existing one.
   // The pairs that pass the individual gate must agree on one correction of the window with
   // the map associations made in the last map_consensus_anchor_window_s (map_consensus.h).
-  // Off: each pair is decided alone (gate, runner-up margin, exclusivity).
-  bool map_consensus_enabled = true;
+  // Off (the default): each pair is decided alone (gate, runner-up margin, exclusivity). Off by
+  // default: on the simulated city drives it helped radar-only runs on frozen inputs (101, 102)
+  // but lost city 102 with all sensors and made city 103 and the terminal truck worse
+  // (localizer/slam/README.md).
+  bool map_consensus_enabled = false;
   MapConsensusOptions map_consensus;
   double map_consensus_anchor_window_s = 5.0;
   // With the consensus, the individual gate uses the pose's position sigma clamped to
