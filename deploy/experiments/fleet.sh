@@ -54,6 +54,7 @@ route_center=""
 py=/usr/bin/python3
 while [[ $# -gt 0 ]]; do
   case "$1" in
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     --bin) bin="$2"; shift 2 ;;
     --work) work="$2"; shift 2 ;;
     --drives) drives="$2"; shift 2 ;;
