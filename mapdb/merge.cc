@@ -154,9 +154,7 @@ class Merger {
         "AND class IN (?1, ?2) ORDER BY id"));
     s->Bind(1, static_cast<int64_t>(LandmarkClass::kPole)).Bind(2, static_cast<int64_t>(LandmarkClass::kTree));
     std::vector<ObsRow> rows;
-    while (true) {
-      RL_ASSIGN_OR_RETURN(const bool r, s->Step());
-      if (!r) break;
+    RL_RETURN_IF_ERROR(s->ForEachRow([&] {
       ObsRow o;
       o.id = s->Int(0);
       o.batch_seq = s->Int(1);
@@ -166,7 +164,7 @@ class Merger {
       o.detections = s->Int(8);
       o.first_seen = o.last_seen = s->Double(9);
       rows.push_back(std::move(o));
-    }
+    }));
     RL_ASSIGN_OR_RETURN(Statement * ins, c_->Prepare(
         "INSERT INTO fleet_observations (batch_seq, landmark_id, lat_deg, lon_deg, cov_ee_m2, "
         "cov_en_m2, cov_nn_m2, num_detections, first_seen_unix_s, last_seen_unix_s, change_id) "
@@ -221,9 +219,7 @@ class Merger {
         "WHERE o.landmark_id = ?1 AND (o.change_id IS NULL OR o.change_id = ?2) ORDER BY o.id"));
     s->Bind(1, landmark_id).Bind(2, pending_id);
     std::vector<ObsRow> rows;
-    while (true) {
-      RL_ASSIGN_OR_RETURN(const bool r, s->Step());
-      if (!r) break;
+    RL_RETURN_IF_ERROR(s->ForEachRow([&] {
       ObsRow o;
       o.id = s->Int(0);
       o.batch_seq = s->Int(1);
@@ -235,7 +231,7 @@ class Merger {
       o.drive_id = std::string(s->Text(10));
       o.vehicle_id = std::string(s->Text(11));
       rows.push_back(std::move(o));
-    }
+    }));
     return rows;
   }
 

@@ -39,6 +39,15 @@ class Statement {
   StatusOr<bool> Step();
   // Steps to completion (for statements without rows).
   Status Run();
+  // Steps to completion, calling on_row() (with this statement on the row) for every row.
+  template <typename OnRow>
+  Status ForEachRow(OnRow on_row) {
+    while (true) {
+      RL_ASSIGN_OR_RETURN(const bool row, Step());
+      if (!row) return Status::Ok();
+      on_row();
+    }
+  }
 
   int64_t Int(int col) const { return sqlite3_column_int64(stmt_, col); }
   double Double(int col) const { return sqlite3_column_double(stmt_, col); }
