@@ -11,6 +11,7 @@ add_library(rl_mapdb
   sqlite_map_store.cc
   sqlite_map_store_internal.cc
   sqlite_map_store_write.cc
+  xml_stream.cc
   osm_xml.cc
   osm_rules.cc
   import.cc

@@ -299,16 +299,7 @@ StatusOr<ImportReport> ImportMapFile(const std::string& path, MapStore* store,
   }
   ParsedMap parsed;
   if (format == ImportFormat::kOsmXml || format == ImportFormat::kLanelet2Xml) {
-    // The XML reader takes the whole text, which lives only while it is parsed.
-    std::ifstream in(path, std::ios::binary | std::ios::ate);
-    if (!in) return NotFoundError("cannot open '" + path + "'");
-    const std::streamoff size = in.tellg();
-    if (size < 0) return DataLossError("cannot read '" + path + "'");
-    std::string text(static_cast<size_t>(size), '\0');
-    in.seekg(0);
-    in.read(text.data(), size);
-    if (in.gcount() != size) return DataLossError("cannot read '" + path + "'");
-    RL_ASSIGN_OR_RETURN(parsed, ParseOsmXmlMap(text, path, options));
+    RL_ASSIGN_OR_RETURN(parsed, ParseOsmXmlMap(XmlInput::File(path), path, options));
   } else {
     ImportOptions o = options;
     o.format = format;

@@ -17,6 +17,7 @@
 #include "mapdb/geojson_stream.h"
 #include "mapdb/landmark.h"
 #include "mapdb/map_store.h"
+#include "mapdb/xml_stream.h"
 
 namespace rl::mapdb {
 
@@ -34,14 +35,14 @@ struct ImportProgress {
   bool committed = false;
 };
 
-// Reading a GeoJSON file, before any landmark is written. OSM GeoJSON takes two passes over the
-// file (mapdb/import_osm_geojson.h); a drive-log map one (two with --format auto when it turns
-// out to be OSM).
+// Reading a file, before any landmark is written. OSM GeoJSON takes two passes over the file
+// (mapdb/import_osm_geojson.h); a drive-log map one (two with --format auto when it turns out to
+// be OSM); OSM and Lanelet2 XML two (mapdb/import_osm_xml.cc).
 struct ImportReadProgress {
   int pass = 1;                // 1 or 2.
   int64_t bytes_read = 0;      // Of this pass.
   int64_t bytes_total = 0;     // The file size.
-  int64_t features_read = 0;   // Of this pass.
+  int64_t features_read = 0;   // Of this pass (XML: nodes, ways and relations).
   bool done = false;           // The pass is complete.
 };
 
@@ -68,8 +69,8 @@ struct ImportOptions {
   // after every `progress_every_landmarks` landmarks written into its open transaction.
   std::function<void(const ImportProgress&)> progress;
   int64_t progress_every_landmarks = 100000;
-  // Progress while a GeoJSON file is read: after every chunk of `read_chunk_bytes` (the caller
-  // throttles its output). XML files are read whole and report nothing here.
+  // Progress while a file is read: after every chunk of `read_chunk_bytes` (the caller
+  // throttles its output). GeoJSON and XML are both read in chunks of this size.
   std::function<void(const ImportReadProgress&)> read_progress;
   size_t read_chunk_bytes = size_t{1} << 20;
 };
@@ -108,12 +109,15 @@ StatusOr<ImportFormat> DetectImportFormat(std::string_view text);
 // Parsers. `dataset` names the file in provenance and messages. A malformed document is an
 // error naming the line and column (and for GeoJSON the byte offset and the feature); features
 // that cannot become landmarks are skipped with a reason. GeoJSON is read feature by feature
-// (mapdb/geojson_stream.h), never as one document tree.
+// (mapdb/geojson_stream.h), XML tag by tag (mapdb/xml_stream.h), never as one document tree.
 StatusOr<ParsedMap> ParseOsmGeoJson(std::string_view text, const std::string& dataset,
                                     const ImportOptions& options);
 // Lanelet2 way types: curbstone -> curb; line_thin, line_thick -> lane_marking; wall; fence;
 // guard_rail -> guardrail; traffic_sign, traffic_light -> a pole at the middle of the sign's
-// line. Ways and nodes with OSM tags (and no Lanelet2 type) follow the OSM rules.
+// line. Ways and nodes with OSM tags (and no Lanelet2 type) follow the OSM rules. Two passes
+// over the input; memory besides the landmarks: 32 bytes per node of the file (its position).
+StatusOr<ParsedMap> ParseOsmXmlMap(const XmlInput& input, const std::string& dataset,
+                                   const ImportOptions& options);
 StatusOr<ParsedMap> ParseOsmXmlMap(std::string_view text, const std::string& dataset,
                                    const ImportOptions& options);
 StatusOr<ParsedMap> ParseLandmarkMap(std::string_view text, const std::string& dataset,
@@ -131,8 +135,8 @@ StatusOr<ParsedMap> ParseGeoJsonMap(const GeoJsonInput& input, const std::string
 StatusOr<ImportReport> WriteParsedMap(ParsedMap parsed, MapStore* store,
                                       const ImportOptions& options, const std::string& author);
 
-// Reads, parses and writes a file; errors name the file. GeoJSON is streamed (memory: the
-// landmarks and one chunk of the file); XML is read whole.
+// Reads, parses and writes a file; errors name the file. The file is streamed (memory: the
+// landmarks, one chunk of the file, and for XML the node positions).
 StatusOr<ImportReport> ImportMapFile(const std::string& path, MapStore* store,
                                      const ImportOptions& options);
 
