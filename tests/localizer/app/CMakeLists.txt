@@ -31,3 +31,8 @@ if(TARGET rl_test_helpers)
     LIBS rl_experiment_test_helpers)
   add_dependencies(app_fleet_experiment_test localizer mapserver mapctl drivesim)
 endif()
+# Drift against a reference and distance to GNSS (localizer eval), compiled from their sources.
+rl_add_test(app_trajectory_drift_test
+  SOURCES trajectory_drift_test.cc ${CMAKE_SOURCE_DIR}/localizer/app/trajectory_drift.cc
+    ${CMAKE_SOURCE_DIR}/localizer/app/gnss_distance.cc
+  LIBS rl_common)
