@@ -20,7 +20,7 @@ bool IsNameStart(int c) {
 bool IsNameChar(int c) { return IsNameStart(c) || (c >= '0' && c <= '9') || c == '-' || c == '.'; }
 
 std::string Describe(int c) {
-  if (c >= 0x21 && c < 0x7F) return std::string("'") + static_cast<char>(c) + "'";
+  if (c >= 0x20 && c < 0x7F) return std::string("'") + static_cast<char>(c) + "'";
   char hex[16];
   std::snprintf(hex, sizeof(hex), "byte 0x%02X", c & 0xFF);
   return hex;
