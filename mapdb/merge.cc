@@ -40,7 +40,7 @@ Eigen::Matrix2d Cov(const Statement* s, int col) {
 }
 
 // A record's covariance as the fusion uses it: the reported one (estimate + pose) plus the model
-// error the vehicles' estimates do not state (MergeOptions::observation_model_sigma_m).
+// error of its class that the vehicles' estimates do not state (MergeOptions::model_error).
 Eigen::Matrix2d RecordCov(const Statement* s, int col, double model_sigma_m) {
   return Cov(s, col) + model_sigma_m * model_sigma_m * Eigen::Matrix2d::Identity();
 }
@@ -138,6 +138,57 @@ class Merger {
     return out;
   }
 
+  // Step 1a: open point candidates of unknown class (radar) take the class of the nearest active
+  // pole, tree or corner within existing_landmark_radius_m, else of the nearest classified point
+  // candidate (open or behind a change) within candidate_cluster_radius_m (MergeOptions,
+  // "Point candidates of unknown class"). Returns how many were resolved.
+  StatusOr<int64_t> ResolveCandidateClasses() {
+    struct Row {
+      int64_t id;
+      LatLon position;
+      int cls;
+    };
+    auto load = [&](const char* where) -> StatusOr<std::vector<Row>> {
+      RL_ASSIGN_OR_RETURN(Statement * s, c_->Prepare(
+          std::string("SELECT id, lat_deg, lon_deg, class FROM fleet_candidates WHERE ") + where +
+          " ORDER BY id"));
+      std::vector<Row> rows;
+      RL_RETURN_IF_ERROR(s->ForEachRow([&] {
+        rows.push_back({s->Int(0), LatLon{s->Double(1), s->Double(2)}, static_cast<int>(s->Int(3))});
+      }));
+      return rows;
+    };
+    RL_ASSIGN_OR_RETURN(const std::vector<Row> unknown,
+                        load("change_id IS NULL AND class = -1"));
+    if (unknown.empty()) return int64_t{0};
+    RL_ASSIGN_OR_RETURN(const std::vector<Row> classified,
+                        load("class IN (0, 1, 2) AND (change_id IS NULL OR change_id > 0)"));
+    RL_ASSIGN_OR_RETURN(Statement * u, c_->Prepare("UPDATE fleet_candidates SET class = ?2 WHERE id = ?1"));
+    int64_t resolved = 0;
+    for (const Row& r : unknown) {
+      RL_ASSIGN_OR_RETURN(const std::optional<Landmark> near,
+                          NearestActivePointOfAnyClass(r.position, o_.existing_landmark_radius_m));
+      int cls = near ? static_cast<int>(near->landmark_class) : kUnknownPointClass;
+      if (!near) {
+        const LocalEnFrame frame(r.position);
+        double best_m = o_.candidate_cluster_radius_m;
+        for (const Row& k : classified) {
+          const double d = frame.ToEn(k.position).norm();
+          if (d <= best_m) {
+            best_m = d;
+            cls = k.cls;
+          }
+        }
+      }
+      if (cls == kUnknownPointClass) continue;
+      u->Reset().Bind(1, r.id).Bind(2, int64_t{cls});
+      RL_RETURN_IF_ERROR(u->Run());
+      ++resolved;
+    }
+    report_->candidates_classified += resolved;
+    return resolved;
+  }
+
   // Step 1b: open pole and tree candidates within existing_landmark_radius_m of an active landmark
   // of their class are that landmark, seen by a vehicle that did not associate it (a landmark
   // moved by about a metre lies at the edge of the vehicles' association gate): each becomes an
@@ -211,7 +262,7 @@ class Merger {
   }
 
  private:
-  StatusOr<std::vector<ObsRow>> LoadObservations(int64_t landmark_id, int64_t pending_id) {
+  StatusOr<std::vector<ObsRow>> LoadObservations(int64_t landmark_id, LandmarkClass cls, int64_t pending_id) {
     RL_ASSIGN_OR_RETURN(Statement * s, c_->Prepare(
         "SELECT o.id, o.batch_seq, o.lat_deg, o.lon_deg, o.cov_ee_m2, o.cov_en_m2, o.cov_nn_m2, "
         "o.num_detections, o.first_seen_unix_s, o.last_seen_unix_s, b.drive_id, b.vehicle_id "
@@ -224,7 +275,7 @@ class Merger {
       o.id = s->Int(0);
       o.batch_seq = s->Int(1);
       o.position = LatLon{s->Double(2), s->Double(3)};
-      o.cov = RecordCov(s, 4, o_.observation_model_sigma_m);
+      o.cov = RecordCov(s, 4, o_.model_error.ForStoredClass(static_cast<int>(cls)));
       o.detections = s->Int(7);
       o.first_seen = s->Double(8);
       o.last_seen = s->Double(9);
@@ -271,7 +322,7 @@ class Merger {
     const Landmark& lm = *found;
     ++report_->landmarks_examined;
     RL_ASSIGN_OR_RETURN(const auto pending_geom, PendingFor(landmark_id, false));
-    RL_ASSIGN_OR_RETURN(std::vector<ObsRow> rows, LoadObservations(landmark_id, pending_geom.first));
+    RL_ASSIGN_OR_RETURN(std::vector<ObsRow> rows, LoadObservations(landmark_id, lm.landmark_class, pending_geom.first));
     RL_ASSIGN_OR_RETURN(const double last_positive, LastPositive(lm));
     if (!rows.empty() && !IsLinearClass(lm.landmark_class)) {
       RL_RETURN_IF_ERROR(FuseLandmark(lm, rows, pending_geom.first, auto_apply));
@@ -425,15 +476,19 @@ class Merger {
       o.id = s->Int(0);
       o.batch_seq = s->Int(1);
       o.position = LatLon{s->Double(2), s->Double(3)};
-      o.cov = RecordCov(s, 4, o_.observation_model_sigma_m);
+      o.landmark_class = static_cast<int>(s->Int(11));
+      o.cov = RecordCov(s, 4, o_.model_error.ForStoredClass(o.landmark_class));
       o.detections = s->Int(7);
       o.first_seen = o.last_seen = s->Double(8);
       o.drive_id = std::string(s->Text(9));
       o.vehicle_id = std::string(s->Text(10));
-      o.landmark_class = static_cast<int>(s->Int(11));
       by_class[o.landmark_class].push_back(std::move(o));
     }
     for (auto& [cls_int, rows] : by_class) {
+      if (cls_int == kUnknownPointClass) {
+        RL_RETURN_IF_ERROR(MergeUnknownCandidates(rows));
+        continue;
+      }
       const LandmarkClass cls = static_cast<LandmarkClass>(cls_int);
       if (IsLinearClass(cls)) {
         std::vector<int64_t> ids;
@@ -688,7 +743,7 @@ class Merger {
       o.id = s->Int(0);
       o.batch_seq = s->Int(1);
       o.position = LatLon{s->Double(2), s->Double(3)};
-      o.cov = RecordCov(s, 4, o_.observation_model_sigma_m);
+      o.cov = RecordCov(s, 4, o_.model_error.ForStoredClass(static_cast<int>(cls)));
       o.detections = s->Int(7);
       o.first_seen = o.last_seen = s->Double(8);
       o.drive_id = std::string(s->Text(9));
@@ -707,6 +762,109 @@ class Merger {
     RL_ASSIGN_OR_RETURN(const int64_t id, Save(change_id, change, seqs));
     (void)id;
     return Status::Ok();
+  }
+
+  // Open point candidates of unknown class that step 1a could not resolve: clustered; a cluster
+  // next to a landmark drives missed moves it, else (infer_class_from_map) a cluster seen by
+  // min_unknown_class_drives drives is an addition of the class the map around it suggests.
+  Status MergeUnknownCandidates(const std::vector<ObsRow>& rows) {
+    const LocalEnFrame frame(rows[0].position);
+    std::vector<Eigen::Vector2d> points;
+    for (const ObsRow& r : rows) points.push_back(frame.ToEn(r.position));
+    const int min_drives = std::min(o_.min_move_drives, o_.min_unknown_class_drives);
+    for (const std::vector<int>& cluster : ClusterPoints(points, o_.candidate_cluster_radius_m)) {
+      std::vector<const ObsRow*> members;
+      std::vector<int64_t> seqs, ids;
+      std::set<std::string> cluster_drives;
+      for (int i : cluster) {
+        members.push_back(&rows[i]);
+        seqs.push_back(rows[i].batch_seq);
+        ids.push_back(rows[i].id);
+        cluster_drives.insert(rows[i].drive_id);
+      }
+      const int drives = static_cast<int>(cluster_drives.size());
+      if (drives < min_drives) continue;
+      std::vector<PointObservation> obs;
+      for (const ObsRow* m : members) obs.push_back({frame.ToEn(m->position), m->cov});
+      const LatLon at = frame.ToLatLon(FusePoints(obs, std::nullopt, o_.fusion).mean_en_m);
+      std::optional<Landmark> moved;
+      double moved_m = 0.0;
+      for (LandmarkClass cls : {LandmarkClass::kPole, LandmarkClass::kTree, LandmarkClass::kCorner}) {
+        RL_ASSIGN_OR_RETURN(const std::optional<Landmark> l, MissedLandmarkNear(cls, at, cluster_drives));
+        if (!l) continue;
+        const double d = LocalEnFrame(at).ToEn(l->geometry_wgs84[0]).norm();
+        if (!moved || d < moved_m) {
+          moved = l;
+          moved_m = d;
+        }
+      }
+      if (moved && drives >= o_.min_move_drives) {
+        RL_RETURN_IF_ERROR(SetClass(ids, static_cast<int>(moved->landmark_class)));
+        RL_RETURN_IF_ERROR(ProposeMoveTo(*moved, members, seqs, ids));
+        continue;
+      }
+      if (!o_.infer_class_from_map || drives < o_.min_unknown_class_drives) continue;
+      RL_ASSIGN_OR_RETURN(const PointClassInference inferred, InferClassAt(at));
+      if (!inferred.landmark_class) continue;
+      proto::v1::Change change;
+      change.set_kind(proto::v1::CHANGE_KIND_ADD);
+      change.set_status(proto::v1::CHANGE_STATUS_PENDING);
+      RL_RETURN_IF_ERROR(FillAddition(*inferred.landmark_class, members, &change));
+      change.mutable_after()->set_properties_json("{\"fleet_class\": \"" + inferred.reason + "\"}");
+      RL_ASSIGN_OR_RETURN(const int64_t id, Save(0, change, seqs));
+      // Its members now carry the class, so later candidates join the addition as classified ones.
+      RL_RETURN_IF_ERROR(SetClass(ids, static_cast<int>(*inferred.landmark_class)));
+      RL_RETURN_IF_ERROR(SetChangeId(c_, "fleet_candidates", ids, id));
+      ++report_->additions_class_inferred;
+    }
+    return Status::Ok();
+  }
+
+  Status SetClass(const std::vector<int64_t>& candidate_ids, int cls) {
+    RL_ASSIGN_OR_RETURN(Statement * u, c_->Prepare("UPDATE fleet_candidates SET class = ?2 WHERE id = ?1"));
+    for (int64_t id : candidate_ids) {
+      u->Reset().Bind(1, id).Bind(2, int64_t{cls});
+      RL_RETURN_IF_ERROR(u->Run());
+    }
+    return Status::Ok();
+  }
+
+  // The map around `p` as InferPointClassFromMap reads it: wall vertices and poles and trees.
+  StatusOr<PointClassInference> InferClassAt(const LatLon& p) {
+    const LocalEnFrame frame(p);
+    PointClassContext context;
+    RL_ASSIGN_OR_RETURN(const LandmarkList walls,
+                        QueryAround(LandmarkClass::kWall, frame, o_.corner_vertex_radius_m + 0.5));
+    for (const Landmark& w : walls.landmarks) {
+      if (w.state != LandmarkState::kActive) continue;
+      for (const LatLon& v : w.geometry_wgs84) context.wall_vertices_en_m.push_back(frame.ToEn(v));
+    }
+    for (LandmarkClass cls : {LandmarkClass::kPole, LandmarkClass::kTree}) {
+      RL_ASSIGN_OR_RETURN(const LandmarkList list, QueryAround(cls, frame, o_.class_context_radius_m));
+      for (const Landmark& l : list.landmarks) {
+        if (l.state != LandmarkState::kActive || l.geometry_wgs84.size() != 1) continue;
+        context.points_en_m.push_back({cls, frame.ToEn(l.geometry_wgs84[0])});
+      }
+    }
+    return InferPointClassFromMap(Eigen::Vector2d::Zero(), context, o_.corner_vertex_radius_m,
+                                  o_.class_context_radius_m);
+  }
+
+  // The nearest active pole, tree or corner within `r_m` of `p`.
+  StatusOr<std::optional<Landmark>> NearestActivePointOfAnyClass(const LatLon& p, double r_m) {
+    std::optional<Landmark> best;
+    double best_m = r_m;
+    const LocalEnFrame frame(p);
+    for (LandmarkClass cls : {LandmarkClass::kPole, LandmarkClass::kTree, LandmarkClass::kCorner}) {
+      RL_ASSIGN_OR_RETURN(const std::optional<Landmark> l, NearestActivePoint(cls, p, r_m));
+      if (!l) continue;
+      const double d = frame.ToEn(l->geometry_wgs84[0]).norm();
+      if (d <= best_m) {
+        best = l;
+        best_m = d;
+      }
+    }
+    return best;
   }
 
   // The landmarks of class `cls` in the box of half-width `r_m` around the frame's origin (at most
@@ -767,6 +925,22 @@ class Merger {
 
 }  // namespace
 
+ModelErrorOptions ModelErrorOptions::Uniform(double sigma_m) {
+  ModelErrorOptions o;
+  o.pole_m = o.tree_m = o.corner_m = o.unknown_point_m = o.line_m = sigma_m;
+  return o;
+}
+
+double ModelErrorOptions::ForStoredClass(int stored_class) const {
+  if (stored_class == kUnknownPointClass) return unknown_point_m;
+  switch (static_cast<LandmarkClass>(stored_class)) {
+    case LandmarkClass::kPole: return pole_m;
+    case LandmarkClass::kTree: return tree_m;
+    case LandmarkClass::kCorner: return corner_m;
+    default: return line_m;
+  }
+}
+
 StatusOr<MergeReport> RunMerge(MapStore& map, ObservationStore& fleet, ReviewStore& review,
                                const MergeOptions& options, double now_unix_s) {
   MergeReport report;
@@ -807,6 +981,8 @@ StatusOr<MergeReport> RunMerge(MapStore& map, ObservationStore& fleet, ReviewSto
   RL_RETURN_IF_ERROR(in_transaction([&](Connection*, Merger& m) -> Status {
     RL_ASSIGN_OR_RETURN(cursors, m.Cursors());
     if (cursors.second <= cursors.first) return Status::Ok();
+    RL_ASSIGN_OR_RETURN(const int64_t classified, m.ResolveCandidateClasses());
+    (void)classified;
     RL_ASSIGN_OR_RETURN(const std::vector<int64_t> absorbed_into, m.AbsorbCandidates());
     RL_ASSIGN_OR_RETURN(touched, m.Touched(cursors.first, cursors.second));
     touched.insert(touched.end(), absorbed_into.begin(), absorbed_into.end());

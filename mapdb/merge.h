@@ -11,6 +11,28 @@
 
 namespace rl::mapdb {
 
+// The error the vehicles' estimates do not state, per axis, m, by class (mapdb/MERGE.md,
+// "Covariance honesty"): added in quadrature to the covariance of every associated or candidate
+// record before fusion. From the fleet experiment's records against the true world, reported
+// sigma 0.030 m per axis and actual rms error per axis 0.084 m (corners), 0.102 m (poles), 0.116 m
+// (trees): sqrt(actual^2 - reported^2) = 0.078 / 0.097 / 0.112 m. Without it 28-44 % of the
+// records fall outside the 99.9 % gate and the prior map hardly counts. Larger: the prior map and
+// the robust loss weigh more; 0: as reported.
+struct ModelErrorOptions {
+  double pole_m = 0.10;
+  double tree_m = 0.11;
+  double corner_m = 0.08;
+  // Radar point candidates of unknown class: the largest of the point classes.
+  double unknown_point_m = 0.11;
+  // Walls, fences, curbs, guard rails, lane markings: across the line. Lines are not fused (their
+  // records are stored only), so this only enters the candidates' stored covariance; not measured.
+  double line_m = 0.08;
+  // The same value for every class (the model error before it was set per class: 0.08 m).
+  static ModelErrorOptions Uniform(double sigma_m);
+  // For a fleet_candidates.class value: an rl::LandmarkClass or kUnknownPointClass.
+  double ForStoredClass(int stored_class) const;
+};
+
 // Settings of the fleet merge (mapdb/README.md, "Fleet merge").
 struct MergeOptions {
   FusionOptions fusion;
@@ -49,12 +71,22 @@ struct MergeOptions {
   double retire_below_probability = 0.05;
   int min_negative_drives = 2;
   double min_unseen_span_s = 3600.0;
-  // Added in quadrature (per axis, m) to the covariance of every associated or candidate record
-  // before fusion: the vehicles' estimates state less uncertainty than they have (fleet
-  // experiment, mapdb/README.md "Covariance honesty": reported sigma 0.034 m per axis, actual
-  // 0.08-0.09 m; without it 22-30 % of the records fall outside the 99.9 % gate and the prior
-  // hardly counts). Larger: the prior map and the robust loss weigh more; 0: as reported.
-  double observation_model_sigma_m = 0.08;
+  // Model error by class, added in quadrature to every associated and candidate record.
+  ModelErrorOptions model_error;
+  // Point candidates of unknown class (radar point features, CANDIDATE_KIND_POINT). Each takes
+  // the class of the nearest active pole, tree or corner within existing_landmark_radius_m (the
+  // map resolves it), else of the nearest classified point candidate within
+  // candidate_cluster_radius_m (agreeing lidar or camera candidates); the rest cluster among
+  // themselves: a cluster next to a landmark that drives missed is a move of it (as for
+  // classified candidates), else, with infer_class_from_map, a cluster seen by at least
+  // min_unknown_class_drives drives is proposed as an addition of the class the map around it
+  // suggests (InferPointClassFromMap: a corner at a mapped wall vertex within
+  // corner_vertex_radius_m, else the more frequent of pole and tree within class_context_radius_m),
+  // which the proposal names in its properties ("fleet_class"). false: unresolved clusters wait.
+  bool infer_class_from_map = true;
+  int min_unknown_class_drives = 3;
+  double corner_vertex_radius_m = 0.5;
+  double class_context_radius_m = 20.0;
   // Floor of a fused landmark's 1-sigma position uncertainty (model error), m.
   double min_sigma_m = 0.02;
   std::string author = "fleet-merge";
@@ -71,6 +103,8 @@ struct MergeReport {
   int64_t proposals_updated = 0;    // Pending ones that got more evidence.
   int64_t proposals_withdrawn = 0;  // Pending retirements of landmarks seen again.
   int64_t candidates_absorbed = 0;  // Matched an existing landmark.
+  int64_t candidates_classified = 0;  // Radar candidates given a class by the map or neighbours.
+  int64_t additions_class_inferred = 0;  // Additions whose class the map around them suggested.
   int64_t approved_applied = 0;     // Approved earlier, applied now (recovery).
   Revision revision;                // The map revision after the merge.
 };

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <Eigen/Dense>
 
@@ -190,6 +191,46 @@ std::vector<std::vector<int>> ClusterPoints(const std::vector<Eigen::Vector2d>& 
     std::sort(c.members.begin(), c.members.end());
     out.push_back(std::move(c.members));
   }
+  return out;
+}
+
+PointClassInference InferPointClassFromMap(const Eigen::Vector2d& p_en_m,
+                                           const PointClassContext& context,
+                                           double corner_vertex_radius_m, double context_radius_m) {
+  PointClassInference out;
+  double nearest_vertex_m = corner_vertex_radius_m;
+  bool at_vertex = false;
+  for (const Eigen::Vector2d& v : context.wall_vertices_en_m) {
+    const double d = (v - p_en_m).norm();
+    if (d <= nearest_vertex_m) {
+      nearest_vertex_m = d;
+      at_vertex = true;
+    }
+  }
+  char reason[160];
+  if (at_vertex) {
+    std::snprintf(reason, sizeof(reason), "class inferred from the map: a wall vertex %.2f m away",
+                  nearest_vertex_m);
+    out.landmark_class = LandmarkClass::kCorner;
+    out.reason = reason;
+    return out;
+  }
+  int poles = 0, trees = 0;
+  for (const auto& [cls, q] : context.points_en_m) {
+    if ((q - p_en_m).norm() > context_radius_m) continue;
+    if (cls == LandmarkClass::kPole) ++poles;
+    if (cls == LandmarkClass::kTree) ++trees;
+  }
+  if (poles == trees) {
+    std::snprintf(reason, sizeof(reason), "no class: %d poles and %d trees within %.0f m", poles,
+                  trees, context_radius_m);
+    out.reason = reason;
+    return out;
+  }
+  out.landmark_class = poles > trees ? LandmarkClass::kPole : LandmarkClass::kTree;
+  std::snprintf(reason, sizeof(reason), "class inferred from the map: %d poles, %d trees within %.0f m",
+                poles, trees, context_radius_m);
+  out.reason = reason;
   return out;
 }
 

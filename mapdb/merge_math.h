@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "common/geodesy.h"
+#include "common/landmark_class.h"
 
 namespace rl::mapdb {
 
@@ -122,5 +123,26 @@ PersistenceResult EvaluatePersistence(double last_seen_unix_s,
 // clusters whose means are within `radius_m`. Returns the member indices of each cluster.
 std::vector<std::vector<int>> ClusterPoints(const std::vector<Eigen::Vector2d>& points_en_m,
                                             double radius_m);
+
+// The map around a point candidate of unknown class (a radar point feature), in a LocalEnFrame.
+struct PointClassContext {
+  std::vector<Eigen::Vector2d> wall_vertices_en_m;  // Vertices of the mapped walls near it.
+  // Mapped poles and trees near it (other classes are ignored).
+  std::vector<std::pair<LandmarkClass, Eigen::Vector2d>> points_en_m;
+};
+
+struct PointClassInference {
+  std::optional<LandmarkClass> landmark_class;  // nullopt: the map does not suggest one.
+  std::string reason;                           // Why, for the reviewer ("at a wall vertex 0.21 m").
+};
+
+// The class the map suggests for an unclassified point landmark at `p_en_m`: a building corner
+// when a vertex of a mapped wall lies within corner_vertex_radius_m (radar sees building corners
+// as strong point reflectors; paper Sec. III), else the more frequent of pole and tree among the
+// mapped ones within context_radius_m (street furniture comes in rows of one kind), else none
+// (also on a tie). A guess from the surroundings: the additions it feeds wait for review.
+PointClassInference InferPointClassFromMap(const Eigen::Vector2d& p_en_m,
+                                           const PointClassContext& context,
+                                           double corner_vertex_radius_m, double context_radius_m);
 
 }  // namespace rl::mapdb

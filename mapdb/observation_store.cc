@@ -98,7 +98,45 @@ proto::v1::LatLon Representative(
   return out;
 }
 
+// A candidate's class: landmark_class when the vehicle knows it (then a kind, if sent, must agree
+// with it), else the kind (a radar point or line feature). `prefix` is "candidates[i].".
+Status CheckCandidateClass(const proto::v1::LandmarkCandidate& c, const std::string& prefix) {
+  if (c.has_kind() && !proto::v1::CandidateKind_IsValid(c.kind())) {
+    return InvalidArgumentError(prefix + "kind is " + std::to_string(c.kind()) +
+                                ", not a candidate kind");
+  }
+  const bool has_kind = c.has_kind() && c.kind() != proto::v1::CANDIDATE_KIND_UNSPECIFIED;
+  if (c.landmark_class() == proto::v1::LANDMARK_CLASS_UNSPECIFIED) {
+    if (has_kind) return Status::Ok();
+    return InvalidArgumentError(prefix + "landmark_class is 0, not a landmark class, and no kind "
+                                "(point or line) is given");
+  }
+  const StatusOr<LandmarkClass> cls = FromProto(c.landmark_class());
+  if (!cls.ok()) {
+    return InvalidArgumentError(prefix + "landmark_class is " + std::to_string(c.landmark_class()) +
+                                ", not a landmark class");
+  }
+  if (has_kind && (c.kind() == proto::v1::CANDIDATE_KIND_LINE) != IsLinearClass(*cls)) {
+    return InvalidArgumentError(prefix + "kind " + proto::v1::CandidateKind_Name(c.kind()) +
+                                " contradicts landmark_class " +
+                                proto::v1::LandmarkClass_Name(c.landmark_class()));
+  }
+  return Status::Ok();
+}
+
 }  // namespace
+
+StatusOr<int> StoredCandidateClass(const proto::v1::LandmarkCandidate& c) {
+  if (c.landmark_class() == proto::v1::LANDMARK_CLASS_UNSPECIFIED) {
+    if (c.has_kind() && c.kind() == proto::v1::CANDIDATE_KIND_POINT) return kUnknownPointClass;
+    if (c.has_kind() && c.kind() == proto::v1::CANDIDATE_KIND_LINE) {
+      return static_cast<int>(LandmarkClass::kWall);
+    }
+    return InvalidArgumentError("candidate '" + c.candidate_id() + "' has neither a class nor a kind");
+  }
+  RL_ASSIGN_OR_RETURN(const LandmarkClass cls, FromProto(c.landmark_class()));
+  return static_cast<int>(cls);
+}
 
 static Status InsertObservationRows(sqlite::Connection* c, const proto::v1::ObservationBatch& batch,
                              int64_t batch_seq) {
@@ -136,11 +174,11 @@ static Status InsertObservationRows(sqlite::Connection* c, const proto::v1::Obse
                  "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)"));
   for (const proto::v1::LandmarkCandidate& k : batch.candidates()) {
     const proto::v1::LatLon p = Representative(k.geometry_wgs84());
-    RL_ASSIGN_OR_RETURN(const LandmarkClass cls, FromProto(k.landmark_class()));
+    RL_ASSIGN_OR_RETURN(const int stored_class, StoredCandidateClass(k));
     cand->Reset()
         .Bind(1, batch_seq)
         .Bind(2, std::string_view(k.candidate_id()))
-        .Bind(3, int64_t{static_cast<int>(cls)})
+        .Bind(3, int64_t{stored_class})
         .Bind(4, p.lat_deg())
         .Bind(5, p.lon_deg())
         .Bind(6, k.covariance().ee_m2() + pose_ee)
@@ -267,11 +305,7 @@ Status ValidateObservationBatch(const proto::v1::ObservationBatch& b,
       return InvalidArgumentError(Field("candidates", i, "candidate_id") + " '" +
                                   c.candidate_id() + "' repeats an earlier candidate");
     }
-    if (!proto::v1::LandmarkClass_IsValid(c.landmark_class()) ||
-        c.landmark_class() == proto::v1::LANDMARK_CLASS_UNSPECIFIED) {
-      return InvalidArgumentError(Field("candidates", i, "landmark_class") + " is " +
-                                  std::to_string(c.landmark_class()) + ", not a landmark class");
-    }
+    RL_RETURN_IF_ERROR(CheckCandidateClass(c, Field("candidates", i, "")));
     RL_RETURN_IF_ERROR(CheckGeometry(c.geometry_wgs84(), Field("candidates", i, "geometry_wgs84"),
                                      limits));
     RL_RETURN_IF_ERROR(CheckCovariance(c.covariance(), Field("candidates", i, "covariance"), limits));

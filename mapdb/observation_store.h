@@ -25,11 +25,21 @@ struct ObservationLimits {
 
 // Checks a batch before anything is stored: ids present and short, finite times with
 // start <= end, a 0- or 9-element pose covariance, finite in-range WGS84 coordinates, finite
-// symmetric positive semi-definite covariances, known classes, non-negative counts, unique
+// symmetric positive semi-definite covariances, known classes (a candidate: its landmark_class, or
+// without one its kind, point or line), non-negative counts, unique
 // candidate ids. The message names the field and the record ("associated[3].covariance: ...").
 // Landmark ids are checked against the map by ObservationStore::Ingest.
 Status ValidateObservationBatch(const proto::v1::ObservationBatch& batch,
                                 const ObservationLimits& limits);
+
+// fleet_candidates.class of a point candidate whose class the vehicle does not know (a radar point
+// feature, CANDIDATE_KIND_POINT): pole, tree or corner, resolved by the merge (mapdb/MERGE.md).
+inline constexpr int kUnknownPointClass = -1;
+
+// The fleet_candidates.class a candidate is stored with: its rl::LandmarkClass; kUnknownPointClass
+// for a point of unknown class; LandmarkClass::kWall for a line of unknown class (wall-like).
+// Candidates that passed ValidateObservationBatch always have one.
+StatusOr<int> StoredCandidateClass(const proto::v1::LandmarkCandidate& candidate);
 
 struct IngestResult {
   bool duplicate = false;   // The batch id was stored before; nothing changed.

@@ -325,16 +325,22 @@ Eigen::Vector2d ObservationReporter::WithoutMapPrior(const slam::LandmarkState& 
 
 bool ObservationReporter::AddCandidate(const slam::LandmarkState& s, proto::v1::ObservationBatch* b) {
   if (s.num_observations < options_.min_candidate_observations) return false;
-  if (!s.landmark_class) {
-    ++counts_.candidates_without_class;
-    return false;
-  }
+  if (!s.landmark_class && !options_.report_unclassified_candidates) return false;
   std::vector<Eigen::Vector2d> points;
   Eigen::Matrix2d cov;
   if (!StateGeometry(s, &points, &cov)) return false;
   proto::v1::LandmarkCandidate c;
   c.set_candidate_id("slam-" + std::to_string(s.id));
-  c.set_landmark_class(mapdb::ToProto(*s.landmark_class));
+  if (s.landmark_class) {
+    // Lidar and camera states carry their class.
+    c.set_landmark_class(mapdb::ToProto(*s.landmark_class));
+  } else {
+    // A radar feature: a point (pole, tree or corner, the merge resolves which) or a wall-like
+    // line (paper Sec. III: radar point and line features).
+    c.set_kind(s.kind == ObservationKind::kLine ? proto::v1::CANDIDATE_KIND_LINE
+                                                 : proto::v1::CANDIDATE_KIND_POINT);
+    ++counts_.candidates_without_class;
+  }
   for (const auto& p : points) {
     if (!AddWgs84(projection_, p, c.mutable_geometry_wgs84())) return false;
   }

@@ -5,7 +5,8 @@
 // poses of the drive, one batch per batch_interval_s of drive time.
 //   - associated: a landmark state associated to a map landmark -> its estimated position
 //     (WGS84) and covariance (east/north, m^2), detections, first/last seen;
-//   - candidates: a confirmed landmark state of a known class that matched no map landmark;
+//   - candidates: a confirmed landmark state that matched no map landmark, with its class, or for a
+//     radar feature (no class) its kind, point or line;
 //   - negative evidence: a point map landmark (pole, tree, corner) that was in the field of view
 //     and range of a sensor at some pose, not occluded by a map wall, fence or guard rail, with
 //     the sensor's beam shown to have passed its place (require_free_space: a surface that sensor
@@ -92,6 +93,11 @@ struct ObservationReportOptions {
   bool report_each_visit = true;
   double map_model_sigma_m = 0.10;
   double map_default_sigma_m = 0.10;
+  // A confirmed landmark state without a class (a radar point or line feature) is reported as a
+  // candidate of kind point or line (proto LandmarkCandidate.kind), which the merge resolves to a
+  // class by the map around it and agreeing classified candidates. false: only states with a
+  // class (lidar, camera) are reported, as older vehicles do.
+  bool report_unclassified_candidates = true;
   Status Validate() const;
 };
 
@@ -112,7 +118,7 @@ struct ObservationReportCounts {
   int64_t associated = 0;
   int64_t candidates = 0;
   int64_t negative = 0;
-  int64_t candidates_without_class = 0;  // Not reported: the server needs a class.
+  int64_t candidates_without_class = 0;  // Radar candidates, reported with their kind only.
   int64_t view_samples = 0;              // Poses checked for negative evidence.
   int64_t views_without_free_space = 0;  // Landmark views dropped: nothing observed behind it.
   int64_t map_prior_removed = 0;         // Associated points reported without their map prior.

@@ -15,5 +15,7 @@ rl_add_test(mapdb_merge_move_test SOURCES merge_move_test.cc
             LIBS rl_fleet_test_helpers rl_mapdb_test_helpers)
 rl_add_test(mapdb_merge_candidate_class_test SOURCES merge_candidate_class_test.cc
             LIBS rl_fleet_test_helpers rl_mapdb_test_helpers)
+rl_add_test(mapdb_merge_candidate_class_test SOURCES merge_candidate_class_test.cc
+            LIBS rl_fleet_test_helpers rl_mapdb_test_helpers)
 rl_add_test(mapdb_sqlite_clustered_store_test SOURCES sqlite_clustered_store_test.cc
             LIBS rl_mapdb_test_helpers SQLite::SQLite3)

@@ -298,7 +298,7 @@ TEST_F(MergeEngineTest, OccludedOrReobservedLandmarksAreNotRetired) {
 }
 
 // Estimates that claim 0.03 m but are 0.09 m off per axis (as the fleet experiment's, mapdb/
-// README.md "Covariance honesty"): with observation_model_sigma_m every drive's record is an
+// README.md "Covariance honesty"): with the model error every drive's record is an
 // inlier; with the covariances as reported, the 99.9 % gate drops a good share of them.
 
 // The drives behind all changes (each counts only its inliers' drives).
@@ -314,14 +314,14 @@ int64_t DrivesBehindChanges(ReviewStore& review) {
 
 TEST_F(MergeEngineTest, OverconfidentEstimatesKeepEveryDriveWithTheModelError) {
   IngestOverconfidentDrives();
-  options_.observation_model_sigma_m = 0.08;
+  options_.model_error = ModelErrorOptions::Uniform(0.08);
   Merge();
   EXPECT_EQ(DrivesBehindChanges(*review_), 20);  // 4 poles x 5 drives.
 }
 
 TEST_F(MergeEngineTest, OverconfidentEstimatesAsReportedLoseDrivesToTheGate) {
   IngestOverconfidentDrives();
-  options_.observation_model_sigma_m = 0.0;
+  options_.model_error = ModelErrorOptions::Uniform(0.0);
   Merge();
   EXPECT_LE(DrivesBehindChanges(*review_), 17);
 }

@@ -206,5 +206,24 @@ TEST_F(ObservationsTest, NanOutOfRangeAndUnknownLandmarksAreNamedAndChangeNothin
   EXPECT_EQ(r->status, 201);
 }
 
+TEST_F(ObservationsTest, RadarCandidatesWithAKindAreStoredAndOnesWithoutClassOrKindRefused) {
+  StartServer();
+  auto radar = GoodBatch("radar");
+  AddCandidate(&radar, "r1", proto::v1::LANDMARK_CLASS_UNSPECIFIED, Offset(kCentre, 8, 5), 0.2, 1.7e9);
+  auto missing = radar;
+  missing.set_batch_id("missing");
+  ExpectRejected(missing.SerializeAsString(), 400, "candidates[1].landmark_class is 0");
+  auto contradicting = radar;
+  contradicting.set_batch_id("contradicting");
+  contradicting.mutable_candidates(0)->set_kind(proto::v1::CANDIDATE_KIND_LINE);  // A tree line?
+  contradicting.mutable_candidates(1)->set_kind(proto::v1::CANDIDATE_KIND_POINT);
+  ExpectRejected(contradicting.SerializeAsString(), 400, "candidates[0].kind CANDIDATE_KIND_LINE contradicts");
+  radar.mutable_candidates(1)->set_kind(proto::v1::CANDIDATE_KIND_POINT);
+  const auto r = PostBatch(client_.get(), radar.SerializeAsString());
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 201) << Message(r);
+  EXPECT_EQ(map_.fleet->Stats()->candidates, 2);
+}
+
 }  // namespace
 }  // namespace rl::testing

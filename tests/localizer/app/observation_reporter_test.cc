@@ -100,7 +100,7 @@ TEST_F(ObservationReporterTest, AssociatedStateIsReportedOnceAndSuppressesNegati
   fresh.num_observations = 12;
   fresh.first_seen = Timestamp(6.0);
   fresh.last_seen = Timestamp(9.5);
-  slam::LandmarkState radar;  // No class: the server could not use it.
+  slam::LandmarkState radar;  // A radar point feature: no class, reported with its kind.
   radar.id = 3;
   radar.value = {25.0, -5.0};
   radar.num_observations = 9;
@@ -121,7 +121,12 @@ TEST_F(ObservationReporterTest, AssociatedStateIsReportedOnceAndSuppressesNegati
   ASSERT_TRUE(back.ok());
   // Reported without the map prior (default sigma hypot(0.1, 0.1) m: lambda 50 against 100).
   EXPECT_NEAR((*back - Eigen::Vector2d(20.15, 8.075)).norm(), 0.0, 1e-6);
-  EXPECT_EQ(first[0].candidates_size(), 0);  // The tree was seen 0.5 s ago: not settled.
+  // The tree was seen 0.5 s ago: not settled. The radar point settled: a candidate of kind point.
+  ASSERT_EQ(first[0].candidates_size(), 1);
+  EXPECT_EQ(first[0].candidates(0).candidate_id(), "slam-3");
+  EXPECT_EQ(first[0].candidates(0).landmark_class(), proto::v1::LANDMARK_CLASS_UNSPECIFIED);
+  ASSERT_TRUE(first[0].candidates(0).has_kind());
+  EXPECT_EQ(first[0].candidates(0).kind(), proto::v1::CANDIDATE_KIND_POINT);
   EXPECT_EQ(first[0].negative_size(), 0);    // Pole 11 was associated.
   EXPECT_EQ(r.counts().candidates_without_class, 1);
 
@@ -135,7 +140,36 @@ TEST_F(ObservationReporterTest, AssociatedStateIsReportedOnceAndSuppressesNegati
   ASSERT_EQ(second[0].candidates_size(), 1);
   EXPECT_EQ(second[0].candidates(0).candidate_id(), "slam-2");
   EXPECT_EQ(second[0].candidates(0).landmark_class(), proto::v1::LANDMARK_CLASS_TREE);
+  EXPECT_FALSE(second[0].candidates(0).has_kind());  // A classified candidate needs no kind.
   EXPECT_TRUE(r.Collect(30.0, {seen, fresh, radar}, 7, /*final=*/true).empty());  // Nothing left.
+}
+
+TEST_F(ObservationReporterTest, RadarLinesAreLineCandidatesAndUnclassifiedOnesCanBeLeftOut) {
+  slam::LandmarkState line;  // A radar line feature (theta, d) with its extent.
+  line.id = 4;
+  line.kind = ObservationKind::kLine;
+  line.value = {M_PI / 2.0, 12.0};
+  line.covariance = Eigen::Matrix2d::Identity() * 1e-3;
+  line.extent_min_m = -5.0;
+  line.extent_max_m = 5.0;
+  line.num_observations = 6;
+  line.last_seen = Timestamp(2.0);
+  {
+    ObservationReporter r(options_, *projection_, Lidar(), nullptr);
+    Drive(&r);
+    const auto b = r.Collect(10.0, {line}, 1, /*final=*/true);
+    ASSERT_EQ(b.size(), 1u);
+    ASSERT_EQ(b[0].candidates_size(), 1);
+    EXPECT_EQ(b[0].candidates(0).landmark_class(), proto::v1::LANDMARK_CLASS_UNSPECIFIED);
+    EXPECT_EQ(b[0].candidates(0).kind(), proto::v1::CANDIDATE_KIND_LINE);
+    EXPECT_EQ(b[0].candidates(0).geometry_wgs84_size(), 2);
+  }
+  options_.report_unclassified_candidates = false;  // As older vehicles: classified ones only.
+  ObservationReporter r(options_, *projection_, Lidar(), nullptr);
+  Drive(&r);
+  const auto b = r.Collect(10.0, {line}, 1, /*final=*/true);
+  for (const auto& batch : b) EXPECT_EQ(batch.candidates_size(), 0);
+  EXPECT_EQ(r.counts().candidates_without_class, 0);
 }
 
 TEST_F(ObservationReporterTest, UnassociatedStateNextToTheLandmarkCountsAsDetection) {
