@@ -176,6 +176,7 @@ AggregatedWindow AggregateWindow(const std::vector<RadarScan>& scans, const Driv
       p.range_m = d.range_m;
       if (d.rcs_dbsm) p.rcs_dbsm = *d.rcs_dbsm;
       p.p_in_vehicle = T_end_sensor * Eigen::Vector2d(d.range_m * c, d.range_m * s);
+      p.sensor_in_vehicle = T_end_sensor.translation();
       // Doppler test: the static-world prediction (drive-log spec) and its uncertainty.
       const double predicted = -(v_sensor.x() * c + v_sensor.y() * s);
       const double slope = v_sensor.x() * s - v_sensor.y() * c;  // d(predicted)/d(azimuth).

@@ -103,6 +103,9 @@ struct AggregationOptions {
 // One detection of a window, in the vehicle frame at the window end.
 struct AggregatedPoint {
   Eigen::Vector2d p_in_vehicle = Eigen::Vector2d::Zero();
+  // Where the radar stood at the scan time, in the same frame (vehicle at the window end): the
+  // detection's line of sight runs from here to p_in_vehicle (occlusion test of Step 2).
+  Eigen::Vector2d sensor_in_vehicle = Eigen::Vector2d::Zero();
   SensorId sensor;
   Timestamp t;                      // Scan time.
   double range_m = 0.0;

@@ -136,6 +136,36 @@ double MedianRcs(const std::vector<double>& rcs_dbsm) {
   return Median(std::move(known));
 }
 
+// Step 2, occlusion test: the lines of sight of the detections that lie beyond the cluster,
+// counted where they pass through the object (within occlusion_radius_m of its mean) and beside
+// it (the two flank bands). Returns true when the flanks predict enough rays through the object
+// and too few are there: the cluster is the near face of an opaque extended object.
+bool OccludesLikeExtendedObject(const Eigen::Vector2d& center, const std::vector<Eigen::Vector2d>& positions,
+                                const std::vector<Eigen::Vector2d>& viewpoints, const PointFeatureOptions& options) {
+  int through = 0, beside = 0;
+  for (size_t j = 0; j < positions.size(); ++j) {
+    const Eigen::Vector2d ray = positions[j] - viewpoints[j];
+    const double length_m = ray.norm();
+    if (length_m <= 0.0) continue;
+    const Eigen::Vector2d u = ray / length_m;
+    const Eigen::Vector2d to_center = center - viewpoints[j];
+    const double along_m = to_center.dot(u);  // Closest approach along the line of sight.
+    if (along_m <= 0.0) continue;
+    const double beyond_m = length_m - along_m;
+    if (beyond_m < options.occlusion_min_depth_m || beyond_m > options.occlusion_max_depth_m) continue;
+    const double lateral_m = std::abs(u.x() * to_center.y() - u.y() * to_center.x());
+    if (lateral_m < options.occlusion_radius_m) {
+      ++through;
+    } else if (lateral_m > options.occlusion_flank_inner_m && lateral_m < options.occlusion_flank_outer_m) {
+      ++beside;
+    }
+  }
+  // Rays expected through the object at the flanks' density: band width 2 r against 2 (outer - inner).
+  const double expected = beside * options.occlusion_radius_m /
+                          (options.occlusion_flank_outer_m - options.occlusion_flank_inner_m);
+  return expected >= options.occlusion_min_expected && through <= options.occlusion_max_ratio * expected;
+}
+
 RadarFeature MakePointFeature(const ClusterStats& s, std::vector<int> members,
                               const PointFeatureOptions& options) {
   RadarFeature f;
@@ -185,6 +215,7 @@ const char* OutcomeName(ClusterCandidate::Outcome outcome) {
     case ClusterCandidate::Outcome::kTooFar: return "too_far";
     case ClusterCandidate::Outcome::kNotIsolated: return "not_isolated";
     case ClusterCandidate::Outcome::kFewScans: return "few_scans";
+    case ClusterCandidate::Outcome::kOccludes: return "occludes";
   }
   return "unknown";
 }
@@ -214,6 +245,17 @@ Status PointFeatureOptions::Validate() const {
     return InvalidArgumentError("point feature isolation_radius_m and max_isolation_share must be >= 0");
   }
   if (min_sigma_m < 0.0) return InvalidArgumentError("point feature min_sigma_m must be >= 0");
+  if (!(occlusion_radius_m > 0.0 && occlusion_flank_inner_m >= occlusion_radius_m &&
+        occlusion_flank_outer_m > occlusion_flank_inner_m)) {
+    return InvalidArgumentError(
+        "point feature occlusion bands need 0 < occlusion_radius_m <= occlusion_flank_inner_m < occlusion_flank_outer_m");
+  }
+  if (!(occlusion_min_depth_m >= 0.0 && occlusion_max_depth_m > occlusion_min_depth_m)) {
+    return InvalidArgumentError("point feature occlusion depths need 0 <= occlusion_min_depth_m < occlusion_max_depth_m");
+  }
+  if (!(occlusion_min_expected > 0.0) || !(occlusion_max_ratio >= 0.0 && occlusion_max_ratio < 1.0)) {
+    return InvalidArgumentError("point feature occlusion_min_expected must be > 0, occlusion_max_ratio in [0, 1)");
+  }
   return Status::Ok();
 }
 
@@ -242,6 +284,7 @@ FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
   RL_CHECK(attr.rcs_dbsm.empty() || attr.rcs_dbsm.size() == positions.size());
   RL_CHECK(attr.scan_id.empty() || attr.scan_id.size() == positions.size());
   RL_CHECK(attr.sensor_id.empty() || attr.sensor_id.size() == positions.size());
+  RL_CHECK(attr.viewpoint.empty() || attr.viewpoint.size() == positions.size());
   FeatureExtraction out;
   out.num_input_points = static_cast<int>(positions.size());
   if (positions.empty()) return out;
@@ -301,6 +344,10 @@ FeatureExtraction ExtractFeatures(const std::vector<Eigen::Vector2d>& positions,
       if (around > std::max(2.0, options.points.max_isolation_share * members.size())) {
         outcome = Outcome::kNotIsolated;
       }
+    }
+    if (outcome == Outcome::kAccepted && options.points.occlusion_test && !attr.viewpoint.empty() &&
+        OccludesLikeExtendedObject(stats.mean, positions, attr.viewpoint, options.points)) {
+      outcome = Outcome::kOccludes;
     }
     if (options.keep_candidates && !members.empty()) out.candidates.push_back({outcome, members});
     if (outcome == Outcome::kNotIsolated && options.corners.enabled && options.corners.from_clusters) {
@@ -364,6 +411,7 @@ FeatureExtraction ExtractFeatures(const AggregatedWindow& window, const FeatureO
   attr.rcs_dbsm.reserve(positions.size());
   attr.scan_id.reserve(positions.size());
   attr.sensor_id.reserve(positions.size());
+  attr.viewpoint.reserve(positions.size());
   // A scan is one (sensor, scan time) pair.
   std::vector<std::pair<int32_t, double>> scans;
   for (int i : index_in_points) {
@@ -371,6 +419,7 @@ FeatureExtraction ExtractFeatures(const AggregatedWindow& window, const FeatureO
     sigma.push_back(p.position_sigma_m);
     attr.rcs_dbsm.push_back(p.rcs_dbsm);
     attr.sensor_id.push_back(p.sensor.value());
+    attr.viewpoint.push_back(p.sensor_in_vehicle);
     const std::pair<int32_t, double> key(p.sensor.value(), p.t.seconds);
     auto it = std::find(scans.begin(), scans.end(), key);
     if (it == scans.end()) it = scans.insert(scans.end(), key);

@@ -78,6 +78,26 @@ struct PointFeatureOptions {
   int min_scans = 3;
   // Floor of the point-feature position sigma (m).
   double min_sigma_m = 0.03;
+  // Occlusion (where the detections' viewpoints are known): a pole or a trunk hides a sliver
+  // behind it, a parked car, a container or a building hides everything behind its body. The
+  // lines of sight of the window's detections (viewpoint to detection, all radars and scans)
+  // are judged at their closest approach to the cluster mean, for detections that lie between
+  // occlusion_min_depth_m and occlusion_max_depth_m beyond it: those passing within
+  // occlusion_radius_m of the mean went through the object, those passing at
+  // (occlusion_flank_inner_m, occlusion_flank_outer_m) beside it (either side) show how many
+  // would be expected there. The cluster is rejected as an opaque extended object
+  // (kOccludes) when the flanks predict at least occlusion_min_expected rays through the
+  // object (scaled by the band widths) and at most occlusion_max_ratio of them are there.
+  // occlusion_radius_m lies between a trunk's radius (0.3 m, max_object_radius_m) and half a
+  // car's width (0.9 m); the flanks start beyond the other half of a car end face.
+  bool occlusion_test = true;
+  double occlusion_radius_m = 0.5;
+  double occlusion_flank_inner_m = 1.0;
+  double occlusion_flank_outer_m = 2.0;
+  double occlusion_min_depth_m = 1.0;
+  double occlusion_max_depth_m = 30.0;
+  double occlusion_min_expected = 3.0;
+  double occlusion_max_ratio = 0.25;
 
   Status Validate() const;
 };
@@ -118,6 +138,9 @@ struct PointAttributes {
   std::vector<double> rcs_dbsm;  // NaN where unknown.
   std::vector<int> scan_id;      // Which scan (sensor and scan time) a point came from: 0, 1, ...
   std::vector<int> sensor_id;    // Which radar.
+  // Where the radar stood when it made the detection, in the frame of the positions: the line
+  // of sight runs from here to the position (occlusion test).
+  std::vector<Eigen::Vector2d> viewpoint;
 };
 
 // One radar landmark feature in the vehicle frame at the window end.
@@ -147,7 +170,7 @@ const std::vector<LandmarkClass>& CompatibleClasses(ObservationKind kind);
 
 // An examined xi cluster of Step 2 and why it was or was not made a point feature.
 struct ClusterCandidate {
-  enum class Outcome { kAccepted, kTooFewPoints, kTooLarge, kElongated, kWeak, kStrong, kTooFar, kNotIsolated, kFewScans };
+  enum class Outcome { kAccepted, kTooFewPoints, kTooLarge, kElongated, kWeak, kStrong, kTooFar, kNotIsolated, kFewScans, kOccludes };
   Outcome outcome = Outcome::kAccepted;
   std::vector<int> members;  // Trimmed members: indices into the input positions.
 };

@@ -97,6 +97,13 @@ TEST(Aggregation, CompensatesMotionIntoTheVehicleFrameAtTheWindowEnd) {
     EXPECT_NEAR((p.p_in_vehicle - truth).norm(), 0.0, 1e-9);
     EXPECT_NEAR(p.doppler_residual_mps, 0.0, 1e-9);
     EXPECT_GT(p.position_sigma_m, 0.15);
+    // The viewpoint: where the radar stood at the scan time, in the same frame; the detection
+    // lies at its measured range from it.
+    const SensorInfo& sensor = info.sensors[p.sensor == SensorId(1) ? 0 : 1];
+    const Eigen::Vector2d viewpoint =
+        T_vehicle_world * (SE2::FromTwist(vx, vy, w, p.t.seconds) * sensor.T_vehicle_sensor).translation();
+    EXPECT_NEAR((p.sensor_in_vehicle - viewpoint).norm(), 0.0, 1e-9);
+    EXPECT_NEAR((p.p_in_vehicle - p.sensor_in_vehicle).norm(), p.range_m, 1e-9);
   }
 }
 

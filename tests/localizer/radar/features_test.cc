@@ -213,6 +213,70 @@ TEST(Features, RcsScanAndRangeTestsRejectNonLandmarkClusters) {
   }
 }
 
+// Occlusion: a pole lets the radar see the building face behind it, the end face of a parked car
+// (1.8 m wide) hides it. Both clusters are equally compact and isolated; only the lines of sight
+// of the detections beyond them tell them apart.
+TEST(Features, OcclusionTestRejectsTheFaceOfAnOpaqueObject) {
+  const Eigen::Vector2d viewpoint(0.0, 0.0);
+  const Eigen::Vector2d pole(15.0, 4.0), car_face(15.0, -4.0);
+  const double car_half_width_m = 0.9;
+  for (uint32_t seed : {1u, 2u, 3u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937 rng(seed);
+    std::vector<Eigen::Vector2d> points;
+    // The building face 15 m behind both, minus what the car body hides from the viewpoint.
+    for (const Eigen::Vector2d& p : NoisySegment({30.0, -14.0}, {30.0, 14.0}, 0.08, 500, &rng)) {
+      const double y_at_car = p.y() * car_face.x() / p.x();
+      if (std::abs(y_at_car - car_face.y()) > car_half_width_m) points.push_back(p);
+    }
+    Append(GaussianBlob(pole, 0.1, 16, &rng), &points);
+    Append(GaussianBlob(car_face, 0.1, 16, &rng), &points);
+    const std::vector<double> sigma(points.size(), 0.15);
+    PointAttributes attr;
+    attr.viewpoint.assign(points.size(), viewpoint);
+    FeatureOptions options;
+    options.keep_candidates = true;
+    auto point_near = [](const FeatureExtraction& x, const Eigen::Vector2d& where) {
+      for (const auto& f : x.features) {
+        if (f.kind == ObservationKind::kPoint && (f.position_in_vehicle - where).norm() < 0.3) return true;
+      }
+      return false;
+    };
+    const FeatureExtraction x = ExtractFeatures(points, sigma, options, &attr);
+    EXPECT_TRUE(point_near(x, pole));
+    EXPECT_FALSE(point_near(x, car_face));
+    bool occludes = false;
+    for (const ClusterCandidate& c : x.candidates) {
+      Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+      for (int i : c.members) mean += points[i];
+      mean /= c.members.size();
+      if ((mean - car_face).norm() < 0.3) occludes |= c.outcome == ClusterCandidate::Outcome::kOccludes;
+    }
+    EXPECT_TRUE(occludes);
+    // Without the test, or without viewpoints, both are point features.
+    options.points.occlusion_test = false;
+    const FeatureExtraction off = ExtractFeatures(points, sigma, options, &attr);
+    EXPECT_TRUE(point_near(off, pole));
+    EXPECT_TRUE(point_near(off, car_face));
+    options.points.occlusion_test = true;
+    const FeatureExtraction no_viewpoints = ExtractFeatures(points, sigma, options, nullptr);
+    EXPECT_TRUE(point_near(no_viewpoints, car_face));
+  }
+}
+
+TEST(Features, OcclusionOptionsRejectBadBands) {
+  FeatureOptions options;
+  options.points.occlusion_flank_inner_m = 0.3;  // Inside the through band.
+  EXPECT_FALSE(options.Validate().ok());
+  options = FeatureOptions{};
+  options.points.occlusion_max_depth_m = 0.5;  // Below the minimum depth.
+  EXPECT_FALSE(options.Validate().ok());
+  options = FeatureOptions{};
+  options.points.occlusion_max_ratio = 1.0;
+  EXPECT_FALSE(options.Validate().ok());
+  EXPECT_TRUE(FeatureOptions{}.Validate().ok());
+}
+
 TEST(Features, OptionsRejectInvertedRcsBounds) {
   FeatureOptions options;
   options.points.min_rcs_db = 3.0;
