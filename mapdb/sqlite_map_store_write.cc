@@ -55,6 +55,10 @@ struct SqliteMapStore::WriteState {
   int num_pending = 0;
   Statement* insert_many = nullptr;
   int64_t range_first_id = 0, range_last_id = -1;  // Empty while last < first.
+  // Bulk load: the master tile of the upsert being applied, from Apply's tile sort, so that
+  // ApplyUpsert does not compute it again (TileFor and Anchor were ~6 % of a bulk load).
+  bool sorted_master_known = false;
+  TileId sorted_master;
 };
 
 namespace {
@@ -257,8 +261,9 @@ StatusOr<EditResult> SqliteMapStore::Apply(const EditBatch& batch) {
   // input order. A batch that names a source id twice keeps its order (the last one wins).
   std::vector<size_t> order(batch.upserts.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::vector<uint64_t> key(batch.upserts.size(), 0);
+  std::vector<bool> key_is_master(batch.upserts.size(), false);  // TileFor succeeded.
   {
-    std::vector<uint64_t> key(batch.upserts.size(), 0);
     std::unordered_set<std::string_view> seen;
     seen.reserve(batch.upserts.size());
     for (size_t i = 0; i < batch.upserts.size() && unique; ++i) {
@@ -266,7 +271,10 @@ StatusOr<EditResult> SqliteMapStore::Apply(const EditBatch& batch) {
       unique = seen.insert(l.provenance.source_id).second;
       if (!l.geometry_wgs84.empty()) {
         const StatusOr<TileId> t = tiling_.TileFor(Tiling::Anchor(l.geometry_wgs84));
-        if (t.ok()) key[i] = t->value();
+        if (t.ok()) {
+          key[i] = t->value();
+          key_is_master[i] = true;  // Tiling::MasterTile is TileFor(Anchor(geometry)).
+        }
       }
     }
     if (unique) {
@@ -295,6 +303,8 @@ StatusOr<EditResult> SqliteMapStore::Apply(const EditBatch& batch) {
   const int64_t progress_every = std::max<int64_t>(1, batch.progress_every_upserts);
   int64_t written = 0;
   for (size_t i : order) {
+    st.sorted_master_known = bulk && key_is_master[i];
+    if (st.sorted_master_known) st.sorted_master = TileId(key[i]);
     Status s = ApplyUpsert(batch.upserts[i], &st, &result.upsert_ids[i], &result);
     if (!s.ok()) return s.WithContext("upsert " + std::to_string(i));
     ++written;
@@ -340,11 +350,24 @@ Status SqliteMapStore::ApplyUpsert(const Landmark& in, WriteState* st, LandmarkI
     }
     RL_ASSIGN_OR_RETURN(old, sqlite::ReadLandmarkRow(*find, 1));
   }
-  RL_ASSIGN_OR_RETURN(const TileId master, tiling_.MasterTile(in.geometry_wgs84));
+  TileId master;
+  if (st->sorted_master_known) {
+    master = st->sorted_master;
+  } else {
+    RL_ASSIGN_OR_RETURN(master, tiling_.MasterTile(in.geometry_wgs84));
+  }
   const bool active = in.state == LandmarkState::kActive;
   std::set<TileId> refs;       // Border references (active polylines only).
   bool leaves_master = false;  // A polyline that reaches into tiles besides its master tile.
-  if (in.geometry_wgs84.size() > 1) {
+  // Bulk load: a polyline whose vertices all lie in its master tile touches no other tile (a
+  // tile is a square in the tile coordinates in which TilesTouched walks the segments, and a
+  // square is convex), which most do (~96 % at 1e4), so the walk is skipped for them.
+  bool inside_master = st->bulk && in.geometry_wgs84.size() > 1;
+  for (size_t v = 0; inside_master && v < in.geometry_wgs84.size(); ++v) {
+    const StatusOr<TileId> t = tiling_.TileFor(in.geometry_wgs84[v]);
+    inside_master = t.ok() && *t == master;
+  }
+  if (in.geometry_wgs84.size() > 1 && !inside_master) {
     RL_ASSIGN_OR_RETURN(const std::vector<TileId> touched, tiling_.TilesTouched(in.geometry_wgs84));
     for (TileId t : touched) {
       if (t == master) continue;

@@ -6,14 +6,13 @@ rl_add_test(mapdb_tile_changes_test SOURCES tile_changes_test.cc LIBS rl_mapdb_t
 rl_add_test(mapdb_import_test SOURCES import_test.cc LIBS rl_mapdb_test_helpers)
 rl_add_test(mapdb_geojson_stream_test SOURCES geojson_stream_test.cc LIBS rl_mapdb_test_helpers)
 rl_add_test(mapdb_xml_stream_test SOURCES xml_stream_test.cc LIBS rl_mapdb_test_helpers)
+rl_add_test(mapdb_bulk_load_test SOURCES bulk_load_test.cc LIBS rl_mapdb_test_helpers)
 rl_add_test(mapdb_mapctl_test SOURCES mapctl_test.cc LIBS rl_test_helpers)
 add_dependencies(mapdb_mapctl_test mapctl)
 rl_add_test(mapdb_merge_test SOURCES merge_test.cc
             LIBS rl_fleet_test_helpers rl_mapdb_test_helpers)
 add_dependencies(mapdb_merge_test mapctl)
 rl_add_test(mapdb_merge_move_test SOURCES merge_move_test.cc
-            LIBS rl_fleet_test_helpers rl_mapdb_test_helpers)
-rl_add_test(mapdb_merge_candidate_class_test SOURCES merge_candidate_class_test.cc
             LIBS rl_fleet_test_helpers rl_mapdb_test_helpers)
 rl_add_test(mapdb_merge_candidate_class_test SOURCES merge_candidate_class_test.cc
             LIBS rl_fleet_test_helpers rl_mapdb_test_helpers)
