@@ -61,6 +61,9 @@ std::vector<radar::RadarSensor> ReadTrueMountings(const std::string& path) {
 int RunCalibrateCommand(int argc, const char* const* argv) {
   std::string drive, out, reference;
   int64_t rounds = 2;
+  // The odometry's inliers are selected in the consensus band (not the odometry's wider default):
+  // on RadarScenes the calibrations of the two drives agree better with it (radar README).
+  double refine_sigmas = 0.0;
   bool hold_positions = false, no_time_offset = false;
   double prior_alpha = radar::CalibrationOptions{}.prior_alpha;
   FlagParser flags("localizer calibrate",
@@ -73,6 +76,7 @@ int RunCalibrateCommand(int argc, const char* const* argv) {
   flags.AddBool("hold-positions", &hold_positions, "keep drive.json's mounting positions (estimate yaw and scale factors only)");
   flags.AddBool("no-time-offset", &no_time_offset, "do not search the radars' time offset against truth.csv");
   flags.AddDouble("prior-alpha", &prior_alpha, "1-sigma prior of the scale factors around 1 (drive.json)");
+  flags.AddDouble("refine-sigmas", &refine_sigmas, "band of the odometry's inlier re-selection in measured sigmas (0: the MSAC band)");
   flags.AddInt("rounds", &rounds, "inlier selections with the mountings of the previous round (first: drive.json)");
   if (const auto exit_code = ParseCommandFlags(flags, "localizer calibrate", argc, argv)) return *exit_code;
   auto fail = [](const std::string& m, int code) {
@@ -96,6 +100,8 @@ int RunCalibrateCommand(int argc, const char* const* argv) {
   }
 
   radar::RadarOdometryOptions options;
+  options.ego_motion.refine_threshold_sigmas = refine_sigmas;
+  if (Status st = options.Validate(); !st.ok()) return fail(st.message(), 2);
   radar::Calibration cal;
   radar::TimeOffsetEstimate offset;
   radar::CalibrationOptions cal_options;

@@ -135,6 +135,7 @@ int RunOdometryCommand(int argc, const char* const* argv) {
   bool quiet = false, no_time_sync = false, no_gate = false, no_odrc = false, per_radar_noise = false,
        no_reselect = false;
   double threshold_sigmas = radar::EgoMotionOptions{}.msac_threshold_sigmas;
+  double refine_sigmas = radar::EgoMotionOptions{}.refine_threshold_sigmas;
   FlagParser flags("localizer odometry",
                    "Radar odometry after Kellner (paper Sec. III-B): one system over all radars "
                    "with time sync, gate + MSAC, ODRc, outlier prediction. Writes odometry.csv "
@@ -149,6 +150,7 @@ int RunOdometryCommand(int argc, const char* const* argv) {
   flags.AddBool("quiet", &quiet, "do not print skipped-input messages");
   // Ablations of the steps (kellner only).
   flags.AddDouble("threshold-sigmas", &threshold_sigmas, "Step 2 inlier band in measured sigmas (1.04: 70 % of static detections)");
+  flags.AddDouble("refine-sigmas", &refine_sigmas, "Step 2 band of the re-selection around the solution in measured sigmas (0: the MSAC band)");
   flags.AddBool("no-time-sync", &no_time_sync, "Step 1 without the time sync of the scans to T_odo");
   flags.AddBool("no-gate", &no_gate, "Step 2 without the vehicle-model gate");
   flags.AddBool("no-odrc", &no_odrc, "Step 3a: plain ODR, no bias compensation");
@@ -168,6 +170,7 @@ int RunOdometryCommand(int argc, const char* const* argv) {
   options.window_s = window_s;
   if (method == "naive") options.method = radar::RadarOdometryOptions::Method::kNaive;
   options.ego_motion.msac_threshold_sigmas = threshold_sigmas;
+  options.ego_motion.refine_threshold_sigmas = refine_sigmas;
   options.ego_motion.time_sync = !no_time_sync;
   options.ego_motion.gating = !no_gate;
   options.ego_motion.odr.bias_compensation = !no_odrc;

@@ -53,6 +53,9 @@ Status EgoMotionOptions::Validate() const {
   RL_RETURN_IF_ERROR(positive(gate_margin_radps, "gate_margin_radps"));
   RL_RETURN_IF_ERROR(positive(gate_sigmas, "gate_sigmas"));
   RL_RETURN_IF_ERROR(positive(msac_threshold_sigmas, "msac_threshold_sigmas"));
+  if (!(refine_threshold_sigmas >= 0.0)) {
+    return InvalidArgumentError("EgoMotionOptions.refine_threshold_sigmas must be >= 0");
+  }
   if (!(max_noise_scale_change >= 1.0)) {
     return InvalidArgumentError("EgoMotionOptions.max_noise_scale_change must be >= 1");
   }
@@ -778,7 +781,9 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
   }
   // Re-select the inliers around the current solution until the set is stable: a narrow band
   // around the (noisy) MSAC hypothesis would otherwise anchor the fit to that hypothesis; each
-  // pass moves the band towards the solution that is centred in its own inliers.
+  // pass moves the band towards the solution that is centred in its own inliers. The band is
+  // refine_threshold_sigmas wide (2 sigma: 95 % of the static detections), not the consensus
+  // band: re-centred on its own solution, a 70 % band is a skipped mean of 22 % efficiency.
   // Each pass fits the current inliers with the effective variances at the current solution
   // and selects the band around the new one; the selection of a pass and the normal equations
   // of the next are formed in one sweep over the equations.
@@ -786,7 +791,13 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
   // the set before the current one), the remaining passes would only flip between them: the set
   // and the start that the last pass would leave are taken by the parity of the passes left.
   Eigen::Vector3d start(plane[0], plane[1], vy_prior);
-  if (options.refine_inliers && options.max_refine_passes > 0) {
+  // The re-selection's band (the consensus band scaled like k).
+  const double k_refine =
+      options.refine_threshold_sigmas > 0.0 ? k * options.refine_threshold_sigmas /
+                                                  options.msac_threshold_sigmas
+                                            : k;
+  const bool refine = options.refine_inliers && options.max_refine_passes > 0;
+  if (refine) {
     Eigen::Vector3d x = start;
     std::vector<int> refined, previous;  // previous: the inliers before idx.
     NormalEquations ne;
@@ -796,7 +807,8 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
     for (int pass = 0; solved; ++pass) {
       const Eigen::Vector3d previous_start = start;  // Fitted to `previous` (from pass 1 on).
       start = x;
-      SelectInliersAndNormalEquations(&rows, x, k, &refined, &ne, &fix_vy, &ws->per_slot);
+      SelectInliersAndNormalEquations(&rows, x, k_refine, &refined, &ne, &fix_vy,
+                                      &ws->per_slot);
       if (!enough(refined) || refined == idx) break;
       if (pass > 0 && refined == previous) {
         if ((options.max_refine_passes - 1 - pass) % 2 == 0) {
@@ -824,8 +836,11 @@ EgoMotion EstimateWithPrior(const std::vector<ScanInput>& window, Timestamp t_od
   result.motion = odr.motion;
   // The ODR's covariance treats the inliers as a Gaussian sample; they are a band of +-k sigma,
   // whose estimate is a skipped mean with the (Gaussian) variance factor P^2 / (P - 2 k phi(k))^2
-  // over the naive one (P = erf(k / sqrt 2), the kept share; Huber 1981, Sec. 4.2).
-  const double kn = options.msac_threshold_sigmas;  // In units of the measured scatter.
+  // over the naive one (P = erf(k / sqrt 2), the kept share; Huber 1981, Sec. 4.2); k is the
+  // re-selection's band.
+  const double kn = refine && options.refine_threshold_sigmas > 0.0
+                        ? options.refine_threshold_sigmas
+                        : options.msac_threshold_sigmas;  // In units of the measured scatter.
   const double p_kept = std::erf(kn / std::sqrt(2.0));
   const double psi_slope = p_kept - 2.0 * kn * std::exp(-0.5 * kn * kn) / std::sqrt(2.0 * M_PI);
   const double factor = psi_slope > 1e-3 ? (p_kept * p_kept) / (psi_slope * psi_slope) : 1e3;

@@ -106,6 +106,15 @@ struct EgoMotionOptions {
   MsacOptions msac;
   bool refine_inliers = true;       // Re-select the inliers with the ODR solution and refit,
   int max_refine_passes = 8;        // until the set is stable or this many passes.
+  // Band of that re-selection around the solution, in measured sigmas; 0 = the MSAC band.
+  // The consensus band above decides which detections are static; the re-selected band is the
+  // sample of the fit. A band of +-k sigma re-centred on its own solution is a skipped mean
+  // (Huber 1981, Sec. 4.2) with the variance factor 1 / (P - 2 k phi(k)) over least squares
+  // (P = erf(k / sqrt 2)): 4.6 at 1.04 sigma (70 %), 1.36 at 2, 1.11 at 2.5, 1.03 at 3. Wider
+  // bands take more of the static detections' tails (a std 1/sqrt(factor) lower) and also more
+  // of the movers near the static curve and of the multipath: on the real drives (RadarScenes)
+  // 2 sigma lowers the yaw-rate scatter, 3 sigma biases it (README, Measured figures).
+  double refine_threshold_sigmas = 2.0;
   int min_detections = 10;          // Fewer in the window (after the gate): kTooFewDetections.
   int min_inliers = 8;              // Fewer consensus detections: kTooFewInliers.
   double min_inlier_ratio = 0.15;   // Also kTooFewInliers below this share of the detections.

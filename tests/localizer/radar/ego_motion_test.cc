@@ -124,26 +124,72 @@ TEST(EgoMotion, TimeSyncImprovesUnsynchronisedRadarsUnderYawAcceleration) {
   EXPECT_LT(a.vx, 0.02);
 }
 
-TEST(EgoMotion, ThresholdKeepsSeventyPercentOfStaticDetections) {
-  // With the scene's noise equal to the sigmas of the sensor model, the MSAC threshold
-  // (1.04 sigma) keeps erf(1.04 / sqrt 2) = 70 % of the static detections (paper: 60-80 %).
-  const auto sensors = StandardCarRadars(6);
-  SceneMotion motion;
-  motion.motion0 = Eigen::Vector3d(0.2, 10.0, 0.1);
-  RadarSceneOptions scene;
-  scene.detections_per_scan = 200;
-  auto drive = MakeSyntheticDrive(sensors, sensors, motion, scene, 0.0, 1.0);
-  const auto cycles = RunOdometry(drive, RadarOdometryOptions{}, sensors);
+// Share of the window's detections in the fit's sample over the converged cycles.
+double KeptFraction(const std::vector<CycleOutcome>& cycles) {
   double kept = 0.0, total = 0.0;
   for (const auto& c : cycles) {
     if (!c.raw.ok()) continue;
     kept += c.raw.num_inliers;
     total += c.raw.num_detections;
   }
-  ASSERT_GT(total, 0.0);
-  const double fraction = kept / total;
+  return total > 0.0 ? kept / total : 0.0;
+}
+
+TEST(EgoMotion, ThresholdKeepsSeventyPercentOfStaticDetections) {
+  // With the scene's noise equal to the sigmas of the sensor model, the MSAC threshold
+  // (1.04 sigma) keeps erf(1.04 / sqrt 2) = 70 % of the static detections (paper: 60-80 %);
+  // with the re-selection in the same band, that is the fit's sample.
+  const auto sensors = StandardCarRadars(6);
+  SceneMotion motion;
+  motion.motion0 = Eigen::Vector3d(0.2, 10.0, 0.1);
+  RadarSceneOptions scene;
+  scene.detections_per_scan = 200;
+  auto drive = MakeSyntheticDrive(sensors, sensors, motion, scene, 0.0, 1.0);
+  RadarOdometryOptions consensus_band;
+  consensus_band.ego_motion.refine_threshold_sigmas = 0.0;
+  const double fraction = KeptFraction(RunOdometry(drive, consensus_band, sensors));
   EXPECT_GT(fraction, 0.6);
   EXPECT_LT(fraction, 0.8);
+  // The default re-selection band (2 sigma) keeps erf(2 / sqrt 2) = 95 %.
+  const double wide = KeptFraction(RunOdometry(drive, RadarOdometryOptions{}, sensors));
+  EXPECT_GT(wide, 0.92);
+  EXPECT_LT(wide, 0.98);
+}
+
+TEST(EgoMotion, WideReselectionBandLowersTheYawRateScatter) {
+  // A band of +-k sigma re-centred on its own solution is a skipped mean with the variance
+  // factor 1 / (P - 2 k phi(k)): 4.6 at 1.04 sigma, 1.36 at 2 sigma, so the error of the fit in
+  // the wide band is about sqrt(1.36 / 4.6) = 0.54 of that in the consensus band. Same scene
+  // (20 % outliers, 2x the sensors' noise), both bands; rms error over the cycles.
+  const auto sensors = StandardCarRadars(6);
+  SceneMotion motion;
+  motion.motion0 = Eigen::Vector3d(0.15, 12.0, 0.05);
+  motion.rate = Eigen::Vector3d(0.1, 1.0, 0.0);
+  RadarSceneOptions scene;
+  scene.outlier_ratio = 0.2;
+  scene.doppler_noise_mps = 0.06;
+  scene.azimuth_noise_rad = 0.0174;
+  auto drive = MakeSyntheticDrive(sensors, sensors, motion, scene, 0.0, 4.0);
+  const auto rms = [&](const RadarOdometryOptions& o, double* rms_vx) {
+    const auto cycles = RunOdometry(drive, o, sensors);
+    double sum_w = 0.0, sum_vx = 0.0;
+    int n = 0;
+    for (size_t i = 2; i < cycles.size(); ++i) {
+      EXPECT_NE(cycles[i].status, OdometryStatus::kFailed);
+      sum_w += std::pow(cycles[i].motion[0] - cycles[i].truth[0], 2);
+      sum_vx += std::pow(cycles[i].motion[1] - cycles[i].truth[1], 2);
+      ++n;
+    }
+    *rms_vx = std::sqrt(sum_vx / std::max(1, n));
+    return std::sqrt(sum_w / std::max(1, n));
+  };
+  RadarOdometryOptions consensus_band;
+  consensus_band.ego_motion.refine_threshold_sigmas = 0.0;
+  double vx_narrow = 0.0, vx_wide = 0.0;
+  const double yaw_narrow = rms(consensus_band, &vx_narrow);
+  const double yaw_wide = rms(RadarOdometryOptions{}, &vx_wide);
+  EXPECT_LT(yaw_wide, 0.8 * yaw_narrow);
+  EXPECT_LT(vx_wide, 0.8 * vx_narrow);
 }
 
 TEST(EgoMotion, PredictsThroughWindowsDominatedByAMover) {
@@ -395,6 +441,9 @@ TEST(EgoMotion, OptionsValidateRejectsBadValues) {
   EXPECT_TRUE(RadarOdometryOptions{}.Validate().ok());
   EgoMotionOptions o;
   o.msac_threshold_sigmas = 0.0;
+  EXPECT_FALSE(o.Validate().ok());
+  o = EgoMotionOptions{};
+  o.refine_threshold_sigmas = -1.0;
   EXPECT_FALSE(o.Validate().ok());
   o = EgoMotionOptions{};
   o.min_inliers = 2;
