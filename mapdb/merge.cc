@@ -5,6 +5,7 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <tuple>
 
 #include <Eigen/Dense>
 
@@ -49,6 +50,44 @@ Eigen::Matrix2d Floor(const Eigen::Matrix2d& cov, double min_sigma_m) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
   Eigen::Vector2d ev = es.eigenvalues().cwiseMax(min_sigma_m * min_sigma_m);
   return es.eigenvectors() * ev.asDiagonal() * es.eigenvectors().transpose();
+}
+
+// What the fleet knows of a point at most, whatever the number of records (mapdb/MERGE.md, "Drives,
+// not records"): the records of one drive share its pose error and the bias of its localization
+// against the map, so n records of a drive carry no more of that than one. The floor is the mean
+// covariance of the inlier records over the number of distinct drives behind them.
+Eigen::Matrix2d DriveLimited(const Eigen::Matrix2d& fused, const std::vector<const ObsRow*>& inliers,
+                             bool enabled) {
+  if (!enabled || inliers.empty()) return fused;
+  Eigen::Matrix2d mean = Eigen::Matrix2d::Zero();
+  std::set<std::string> drives;
+  for (const ObsRow* r : inliers) {
+    mean += r->cov;
+    drives.insert(r->drive_id);
+  }
+  const Eigen::Matrix2d floor = mean / static_cast<double>(inliers.size()) /
+                                static_cast<double>(drives.size());
+  // The larger of the two in the Loewner order's sense: whiten by the floor, clamp eigenvalues
+  // at 1, transform back.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> fes(floor);
+  if (fes.eigenvalues().minCoeff() <= 0.0) return fused;
+  const Eigen::Matrix2d half = fes.eigenvectors() * fes.eigenvalues().cwiseSqrt().asDiagonal() *
+                               fes.eigenvectors().transpose();
+  const Eigen::Matrix2d inv_half = half.inverse();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(inv_half * fused * inv_half);
+  const Eigen::Matrix2d clamped = es.eigenvectors() * es.eigenvalues().cwiseMax(1.0).asDiagonal() *
+                                  es.eigenvectors().transpose();
+  return half * clamped * half;
+}
+
+// The prior (map position at the frame's origin, covariance `prior_cov`) fused in information
+// form with the fleet's estimate `fleet_en_m` of covariance `fleet_cov`: the refined position.
+std::pair<Eigen::Vector2d, Eigen::Matrix2d> FuseWithPrior(const Eigen::Matrix2d& prior_cov,
+                                                          const Eigen::Vector2d& fleet_en_m,
+                                                          const Eigen::Matrix2d& fleet_cov) {
+  const Eigen::Matrix2d info_fleet = fleet_cov.inverse();
+  const Eigen::Matrix2d cov = (prior_cov.inverse() + info_fleet).inverse();
+  return {cov * info_fleet * fleet_en_m, cov};
 }
 
 StatusOr<std::vector<int64_t>> Ints(Connection* c, const std::string& sql, int64_t a) {
@@ -341,8 +380,9 @@ class Merger {
       if (fleet_only.weights[i] > 0) inliers.push_back(&rows[i]);
     }
     if (inliers.empty()) return Status::Ok();
-    const double d2 = MahalanobisSquared(fleet_only.mean_en_m, fleet_only.cov_en_m2,
-                                         Eigen::Vector2d::Zero(), lm.covariance_en_m2);
+    const Eigen::Matrix2d fleet_cov = DriveLimited(fleet_only.cov_en_m2, inliers, o_.count_drives_not_records);
+    const double d2 = MahalanobisSquared(fleet_only.mean_en_m, fleet_cov, Eigen::Vector2d::Zero(),
+                                         lm.covariance_en_m2);
     const double fleet_offset_m = fleet_only.mean_en_m.norm();
     proto::v1::Change change;
     Eigen::Vector2d proposed;
@@ -352,13 +392,18 @@ class Merger {
       // The map's position is wrong: the fleet's estimate replaces it (the prior is discarded).
       change.set_kind(proto::v1::CHANGE_KIND_MOVE);
       proposed = fleet_only.mean_en_m;
-      proposed_cov = fleet_only.cov_en_m2;
+      proposed_cov = fleet_cov;
     } else if (static_cast<int>(inliers.size()) >= o_.min_refine_observations) {
-      const FusionResult fused =
-          FusePoints(obs, PointObservation{Eigen::Vector2d::Zero(), lm.covariance_en_m2}, o_.fusion);
       change.set_kind(proto::v1::CHANGE_KIND_REFINE);
-      proposed = fused.mean_en_m;
-      proposed_cov = fused.cov_en_m2;
+      if (o_.count_drives_not_records) {
+        // Two stages: the robust fleet estimate with what its drives know, then the prior.
+        std::tie(proposed, proposed_cov) = FuseWithPrior(lm.covariance_en_m2, fleet_only.mean_en_m, fleet_cov);
+      } else {
+        const FusionResult fused =
+            FusePoints(obs, PointObservation{Eigen::Vector2d::Zero(), lm.covariance_en_m2}, o_.fusion);
+        proposed = fused.mean_en_m;
+        proposed_cov = fused.cov_en_m2;
+      }
     } else {
       return Status::Ok();  // Wait for more evidence.
     }
@@ -659,7 +704,8 @@ class Merger {
     }
     Landmark after = lm;
     after.geometry_wgs84 = {frame.ToLatLon(fused.mean_en_m)};
-    after.covariance_en_m2 = Floor(fused.cov_en_m2, o_.min_sigma_m);
+    after.covariance_en_m2 =
+        Floor(DriveLimited(fused.cov_en_m2, inliers, o_.count_drives_not_records), o_.min_sigma_m);
     std::set<std::string> drives(after.provenance.drive_ids.begin(), after.provenance.drive_ids.end());
     for (const ObsRow* m : inliers) {
       after.evidence.observation_count += m->detections;
@@ -710,7 +756,8 @@ class Merger {
     Landmark after;
     after.landmark_class = cls;
     after.geometry_wgs84 = {frame.ToLatLon(fused.mean_en_m)};
-    after.covariance_en_m2 = Floor(fused.cov_en_m2, o_.min_sigma_m);
+    after.covariance_en_m2 =
+        Floor(DriveLimited(fused.cov_en_m2, inliers, o_.count_drives_not_records), o_.min_sigma_m);
     after.provenance.source = LandmarkSource::kFleet;
     after.provenance.source_id = "fleet:proposal";
     std::set<std::string> drives;
@@ -765,7 +812,7 @@ class Merger {
   }
 
   // Open point candidates of unknown class that step 1a could not resolve: clustered; a cluster
-  // next to a landmark drives missed moves it, else (infer_class_from_map) a cluster seen by
+  // next to a pole or tree drives missed moves it, else (infer_class_from_map) a cluster seen by
   // min_unknown_class_drives drives is an addition of the class the map around it suggests.
   Status MergeUnknownCandidates(const std::vector<ObsRow>& rows) {
     const LocalEnFrame frame(rows[0].position);
@@ -789,7 +836,7 @@ class Merger {
       const LatLon at = frame.ToLatLon(FusePoints(obs, std::nullopt, o_.fusion).mean_en_m);
       std::optional<Landmark> moved;
       double moved_m = 0.0;
-      for (LandmarkClass cls : {LandmarkClass::kPole, LandmarkClass::kTree, LandmarkClass::kCorner}) {
+      for (LandmarkClass cls : {LandmarkClass::kPole, LandmarkClass::kTree}) {  // Not corners.
         RL_ASSIGN_OR_RETURN(const std::optional<Landmark> l, MissedLandmarkNear(cls, at, cluster_drives));
         if (!l) continue;
         const double d = LocalEnFrame(at).ToEn(l->geometry_wgs84[0]).norm();

@@ -77,16 +77,25 @@ struct MergeOptions {
   // the class of the nearest active pole, tree or corner within existing_landmark_radius_m (the
   // map resolves it), else of the nearest classified point candidate within
   // candidate_cluster_radius_m (agreeing lidar or camera candidates); the rest cluster among
-  // themselves: a cluster next to a landmark that drives missed is a move of it (as for
-  // classified candidates), else, with infer_class_from_map, a cluster seen by at least
-  // min_unknown_class_drives drives is proposed as an addition of the class the map around it
-  // suggests (InferPointClassFromMap: a corner at a mapped wall vertex within
-  // corner_vertex_radius_m, else the more frequent of pole and tree within class_context_radius_m),
-  // which the proposal names in its properties ("fleet_class"). false: unresolved clusters wait.
-  bool infer_class_from_map = true;
+  // themselves: a cluster next to a pole or tree that drives missed is a move of it (as for
+  // classified candidates; not of corners: building outlines have vertices closer than the search
+  // radius, and a radar point on a facade is no move of the nearest one). With
+  // infer_class_from_map, a cluster seen by at least min_unknown_class_drives drives is proposed as
+  // an addition of the class the map around it suggests (InferPointClassFromMap: a corner at a
+  // mapped wall vertex within corner_vertex_radius_m, else the more frequent of pole and tree
+  // within class_context_radius_m), named in its properties ("fleet_class"). Off by default: in
+  // the fleet experiment 10 of 11 such additions were false, most at parked cars, which radar sees
+  // as points as it sees poles (mapdb/MERGE.md); unresolved clusters wait for a classified drive.
+  bool infer_class_from_map = false;
   int min_unknown_class_drives = 3;
   double corner_vertex_radius_m = 0.5;
   double class_context_radius_m = 20.0;
+  // The fleet's estimate of a point claims at most what its drives know: its covariance is at
+  // least the mean record covariance over the number of distinct drives (records of one drive
+  // share its pose error and its localization's bias against the map; MRCLAM: 65 records from 5
+  // drives claimed 0.02 m and were 0.13 m off), and a refinement fuses the prior map with that
+  // estimate (two stages) instead of with every record. false: records count as independent.
+  bool count_drives_not_records = true;
   // Floor of a fused landmark's 1-sigma position uncertainty (model error), m.
   double min_sigma_m = 0.02;
   std::string author = "fleet-merge";

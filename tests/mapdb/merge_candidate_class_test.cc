@@ -1,5 +1,7 @@
 // Candidates of unknown class (radar point and line features, LandmarkCandidate.kind): validation,
 // storage, and how the merge resolves their class; the per-class model error.
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "mapdb/merge.h"
@@ -113,6 +115,28 @@ TEST(ModelErrorOptions, PerClassValuesAndUniform) {
 // landmark; poles and trees around for the class context.
 class MergeCandidateClassTest : public ::testing::Test {
  public:
+  // 1-sigma (east) of pole 0 after a refinement from two drives of ten records each.
+  double SigmaAfterCorrelatedDrives() {
+    const double drive_offset_m[2] = {0.12, -0.08};
+    for (int d = 0; d < 2; ++d) {
+      auto b = Drive(d);
+      for (int k = 0; k < 10; ++k) {
+        AddAssociated(&b, map_.ids[0], Offset(kCentre, drive_offset_m[d] + 0.01 * (k % 3), 0.0), 0.1,
+                      kT0 + 3600.0 * d + k);
+      }
+      Ingest(b);
+    }
+    Merge();
+    const StatusOr<proto::v1::ChangeList> list = review_->List(ChangeFilter{});
+    EXPECT_TRUE(list.ok());
+    if (!list.ok() || list->changes_size() != 1) {
+      ADD_FAILURE() << "expected one change";
+      return 0.0;
+    }
+    EXPECT_EQ(list->changes(0).kind(), proto::v1::CHANGE_KIND_REFINE);
+    return std::sqrt(list->changes(0).after().covariance().ee_m2());
+  }
+
   int DrivesBehindPoleZero() {
     const double offsets[5][2] = {{0.09, -0.09}, {-0.12, 0.03}, {0.0, 0.13}, {0.1, 0.08}, {-0.07, -0.11}};
     for (int d = 0; d < 5; ++d) {
@@ -222,6 +246,7 @@ TEST_F(MergeCandidateClassTest, RadarPointsJoinAgreeingLidarCandidates) {
 }
 
 TEST_F(MergeCandidateClassTest, RadarOnlyPointsAtAWallVertexBecomeACornerAddition) {
+  options_.infer_class_from_map = true;
   const LatLon vertex = Offset(kCentre, 20.0, 40.0);
   for (int d = 0; d < 3; ++d) {
     auto b = Drive(d);
@@ -250,8 +275,7 @@ TEST_F(MergeCandidateClassTest, RadarOnlyPointsAtAWallVertexBecomeACornerAdditio
   EXPECT_EQ(after[0].evidence().drive_count(), 4);
 }
 
-TEST_F(MergeCandidateClassTest, RadarOnlyPointsWaitWithoutTheMapsClass) {
-  options_.infer_class_from_map = false;
+TEST_F(MergeCandidateClassTest, RadarOnlyPointsWaitWithoutTheMapsClass) {  // The default.
   for (int d = 0; d < 4; ++d) {
     auto b = Drive(d);
     AddRadarCandidate(&b, "r", Offset(kCentre, 20.0, 40.0), kT0 + 3600.0 * d);
@@ -261,7 +285,25 @@ TEST_F(MergeCandidateClassTest, RadarOnlyPointsWaitWithoutTheMapsClass) {
   EXPECT_TRUE(Pending().empty());
 }
 
+TEST_F(MergeCandidateClassTest, RadarPointsNextToAMissedPoleMoveIt) {
+  const LatLon moved_to = Offset(kCentre, 0.0, 2.0);  // Pole 0, 2 m north of its map position.
+  for (int d = 0; d < 2; ++d) {
+    auto b = Drive(d);
+    AddRadarCandidate(&b, "r", Offset(moved_to, 0.05 * d, 0.0), kT0 + 3600.0 * d);
+    testing::AddNegative(&b, map_.ids[0], 3.0, kT0 + 3600.0 * d);
+    Ingest(b);
+  }
+  Merge();
+  const auto pending = Pending();
+  ASSERT_EQ(pending.size(), 1u);
+  EXPECT_EQ(pending[0].kind(), proto::v1::CHANGE_KIND_MOVE);
+  EXPECT_EQ(pending[0].landmark_id(), map_.ids[0].value());
+  const LatLon at{pending[0].after().geometry_wgs84(0).lat_deg(), pending[0].after().geometry_wgs84(0).lon_deg()};
+  EXPECT_LT(DistanceM(at, moved_to), 0.1);
+}
+
 TEST_F(MergeCandidateClassTest, RadarPointsAmongPolesBecomeAPoleAddition) {
+  options_.infer_class_from_map = true;
   const LatLon truth = Offset(kCentre, 25.0, -6.0);  // In the row of poles.
   for (int d = 0; d < 3; ++d) {
     auto b = Drive(d);
@@ -285,6 +327,20 @@ TEST_F(MergeCandidateClassTest, PerClassModelErrorKeepsOverconfidentPoleRecords)
 TEST_F(MergeCandidateClassTest, OverconfidentPoleRecordsAsReportedLoseDrives) {
   options_.model_error = ModelErrorOptions::Uniform(0.0);
   EXPECT_LT(DrivesBehindPoleZero(), 5);
+}
+
+// MRCLAM-like: two drives, ten records each of pole 0 that share their drive's offset (its pose
+// error). The fused estimate may not claim more than two drives know.
+TEST_F(MergeCandidateClassTest, ManyRecordsOfFewDrivesClaimWhatTheDrivesKnow) {
+  const double with = SigmaAfterCorrelatedDrives();
+  // Records: 0.1 m reported plus the poles' 0.10 m model error: 0.02 m^2 per axis; two drives know
+  // 0.01 m^2, fused with the prior's 0.3 m: 1 / (1 / 0.09 + 1 / 0.01).
+  EXPECT_NEAR(with, std::sqrt(1.0 / (1.0 / 0.09 + 1.0 / 0.01)), 1e-4);
+}
+
+TEST_F(MergeCandidateClassTest, CountingRecordsAsIndependentClaimsTooMuch) {
+  options_.count_drives_not_records = false;
+  EXPECT_LT(SigmaAfterCorrelatedDrives(), 0.06);  // About sqrt(0.02 / 20) fused with the prior.
 }
 
 }  // namespace
