@@ -27,8 +27,9 @@
 #                 64 missing and 15 moved ones from 3, 3 and 2 drives or more; without the area,
 #                 from one junction: 2, 13 and 18). 0: the whole network (the first design).
 #   --route-center  EAST,NORTH (m, the world frame) of the area (default: the middle of the roads)
-#   --sensors     localizer sensors (default radar,lidar,wheel,imu,gnss; additions need the
-#                 lidar: radar landmark states carry no class, and a candidate needs one)
+#   --sensors     localizer sensors (default radar,lidar,wheel,imu,gnss; radar-only vehicles
+#                 send their candidates with a kind, not a class, so their additions need the map
+#                 or a classified drive: mapdb/MERGE.md, "Candidates of unknown class")
 #   --map-errors  shares of the prior map's errors (drivesim --map-missing, --map-gone,
 #                 --map-moved; default 0.1,0.1,0.1, five times drivesim's defaults, so that a few
 #                 drives meet enough of each kind to count; position noise 0.15 m per axis)

@@ -11,6 +11,8 @@
 #   --work   output folder (default: a new temporary folder); summary.json, table.md there
 #   --rounds push/merge/approve rounds (default 1); a round > 1 localizes against the map the
 #            previous round merged
+#   --min-m 0 --max-m 0: the map not shifted (the merge's noise floor, mapdb/MERGE.md)
+# WORK/diagnosis.md: bias or noise (mrclam_diagnose.py over the records the merge fused).
 # Exit status: 0 when the experiment ran (whatever the errors), else 1 with the reason.
 set -euo pipefail
 
@@ -90,4 +92,7 @@ curl -sf "${auth[@]}" "$url/api/v1/changes?status=all&format=json" > "$work/chan
   --merged "$work/merged.geojson" --changes "$work/changes.json" --summary-out "$work/summary.json" \
   --drive-landmarks "$work"/round1/robot?/landmarks.geojson \
   | tee "$work/table.md"
+# 6. Bias or noise: the records against Vicon (mapdb/MERGE.md, "Measured on real data").
+"$py" "$here/mrclam_diagnose.py" "$work" "$truth" > "$work/diagnosis.md" || fail "mrclam_diagnose.py failed"
+echo "diagnosis: $work/diagnosis.md"
 echo "work folder: $work"
