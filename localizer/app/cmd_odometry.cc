@@ -133,7 +133,7 @@ int RunOdometryCommand(int argc, const char* const* argv) {
   std::string drive, out, calibration_file, calibrate, method = "kellner";
   double rate_hz = 20.0, window_s = 0.1;
   bool quiet = false, no_time_sync = false, no_gate = false, no_odrc = false, per_radar_noise = false,
-       no_reselect = false;
+       no_reselect = false, stamp_at_detection_mean = false;
   double threshold_sigmas = radar::EgoMotionOptions{}.msac_threshold_sigmas;
   double refine_sigmas = radar::EgoMotionOptions{}.refine_threshold_sigmas;
   FlagParser flags("localizer odometry",
@@ -151,6 +151,7 @@ int RunOdometryCommand(int argc, const char* const* argv) {
   // Ablations of the steps (kellner only).
   flags.AddDouble("threshold-sigmas", &threshold_sigmas, "Step 2 inlier band in measured sigmas (1.04: 70 % of static detections)");
   flags.AddDouble("refine-sigmas", &refine_sigmas, "Step 2 band of the re-selection around the solution in measured sigmas (0: the MSAC band)");
+  flags.AddBool("stamp-at-detection-mean", &stamp_at_detection_mean, "T_odo at the mean scan time of the window's detections (default: the window's middle)");
   flags.AddBool("no-time-sync", &no_time_sync, "Step 1 without the time sync of the scans to T_odo");
   flags.AddBool("no-gate", &no_gate, "Step 2 without the vehicle-model gate");
   flags.AddBool("no-odrc", &no_odrc, "Step 3a: plain ODR, no bias compensation");
@@ -172,6 +173,7 @@ int RunOdometryCommand(int argc, const char* const* argv) {
   options.ego_motion.msac_threshold_sigmas = threshold_sigmas;
   options.ego_motion.refine_threshold_sigmas = refine_sigmas;
   options.ego_motion.time_sync = !no_time_sync;
+  options.stamp_at_detection_mean = stamp_at_detection_mean;
   options.ego_motion.gating = !no_gate;
   options.ego_motion.odr.bias_compensation = !no_odrc;
   if (per_radar_noise) options.ego_motion.per_sensor_noise_scale = true;

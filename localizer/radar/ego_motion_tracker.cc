@@ -158,8 +158,6 @@ std::optional<MotionPrior> RadarOdometry::Prior(Timestamp t) const {
 
 OdometryCycle RadarOdometry::ComputeCycle(Timestamp t_end) {
   OdometryCycle cycle;
-  const Timestamp t_odo = t_end - 0.5 * options_.window_s;
-  cycle.t = t_odo;
   const bool naive = options_.method == RadarOdometryOptions::Method::kNaive;
   const std::vector<RadarSensor>& models = naive ? nominal_sensors_ : sensors_;
   // The latest scan of every radar inside (t_end - window, t_end].
@@ -174,6 +172,20 @@ OdometryCycle RadarOdometry::ComputeCycle(Timestamp t_end) {
     }
   }
   cycle.num_scans = static_cast<int>(cycle.window.size());
+  Timestamp t_odo = t_end - 0.5 * options_.window_s;
+  if (options_.stamp_at_detection_mean && !naive) {
+    double sum_t = 0.0, count = 0.0;
+    for (const ScanInput& in : cycle.window) {
+      const double n = static_cast<double>(in.scan->detections.size());
+      sum_t += n * (in.scan->t - t_odo);
+      count += n;
+    }
+    if (count > 0.0) t_odo = t_odo + sum_t / count;
+    // Increasing stamps even when a radar drops out of the window.
+    if (last_t_odo_ && !(t_odo > *last_t_odo_)) t_odo = *last_t_odo_ + 1e-6;
+    last_t_odo_ = t_odo;
+  }
+  cycle.t = t_odo;
 
   if (naive) {  // The baseline: the raw estimate is the output.
     cycle.raw = EstimateEgoMotionNaive(cycle.window, t_odo, options_.naive, &cycle.inliers);

@@ -6,12 +6,14 @@
 // prediction and flagged `predicted`. Steps 1-3a are EstimateEgoMotion (ego_motion.h).
 //
 // Cycle k ends at t_k; its window is (t_k - window_s, t_k], holding the latest scan of every
-// radar, and its result is stamped T_odo = t_k - window_s / 2, the middle of the window, where
-// the time sync of Step 1 moves all scans to.
+// radar, and its result is stamped T_odo, where the time sync of Step 1 moves all scans to: the
+// middle of the window, t_k - window_s / 2, or with stamp_at_detection_mean the middle of the
+// window's detections in time (their mean scan time).
 
 #include <deque>
 #include <functional>
 #include <map>
+#include <optional>
 #include <vector>
 
 #include "common/drive_data.h"
@@ -26,6 +28,16 @@ struct RadarOdometryOptions {
   double output_rate_hz = 20.0;      // The radars' rate in the paper and its output rate.
   double window_s = 0.1;             // Must exceed the longest scan period (13.5 Hz radars:
                                      // 74 ms), or a radar drops out of some cycles.
+  // T_odo at the mean scan time of the window's detections instead of the window's middle. The
+  // latest scan of a 13-20 Hz radar lies on average half a scan period before t_k, so the
+  // detections' mean is 20 ms after the window's middle; the time sync moves each scan to T_odo
+  // with rates extrapolated from the last cycles, which lag a changing yaw rate, so a result
+  // stamped at the window's middle led the truth by about that much (city 104: 10-20 ms, std of
+  // the yaw rate 0.50 deg/s at the stamp, 0.41 read 20 ms later). At the detections' mean the
+  // sync moves the scans both ways by less. The stamps are then no longer on the 20 Hz grid
+  // (within the window, increasing). Off by default: with it the all-sensor localization of city
+  // 102 was lost (radar README), although the odometry itself was better on every drive.
+  bool stamp_at_detection_mean = false;
   EgoMotionOptions ego_motion;
   NaiveEgoMotionOptions naive;
   // Step 4a. The regression over the previous accepted results is a constant-acceleration
@@ -132,6 +144,7 @@ class RadarOdometry {
   std::deque<Accepted> accepted_;
   std::deque<double> noise_scales_;  // Of the last accepted cycles whose scale was not limited.
   double predicting_since_s_ = -1.0;  // T_odo of the first predicted cycle in a row, or -1.
+  std::optional<Timestamp> last_t_odo_;  // Stamp of the last cycle (stamp_at_detection_mean).
   ScanCheckCounts counts_;
   EgoMotionWorkspace workspace_;  // Buffers of Steps 1-3a, reused from cycle to cycle.
 };

@@ -299,6 +299,45 @@ TEST(EgoMotion, ReselectionAroundThePredictionKeepsTheStaticMinority) {
   EXPECT_GT(static_inliers, 0.8 * inliers.size());
 }
 
+TEST(EgoMotion, ResultIsStampedAtTheMeanScanTimeOfItsDetections) {
+  // T_odo is the detection-weighted mean of the window's scan times (increasing, inside the
+  // window); with stamp_at_detection_mean off, the middle of the window.
+  const auto sensors = StandardCarRadars(4);
+  SceneMotion motion;
+  motion.motion0 = Eigen::Vector3d(0.1, 8.0, 0.0);
+  RadarSceneOptions scene;
+  auto drive = MakeSyntheticDrive(sensors, sensors, motion, scene, 0.0, 1.5);
+  for (const bool at_mean : {true, false}) {
+    RadarOdometryOptions o;
+    o.stamp_at_detection_mean = at_mean;
+    RadarOdometry odometry(sensors, o);
+    size_t next = 0;
+    double last_t = -1.0;
+    int cycles = 0;
+    for (double t_end = 0.1; t_end <= 1.5; t_end += 0.05) {
+      while (next < drive.scans.size() && drive.scans[next].t.seconds <= t_end) {
+        ASSERT_TRUE(odometry.AddScan(drive.scans[next]).ok());
+        ++next;
+      }
+      const auto c = odometry.ComputeCycle(Timestamp(t_end));
+      double sum = 0.0, n = 0.0;
+      for (const auto& in : c.window) {
+        sum += in.scan->t.seconds * in.scan->detections.size();
+        n += in.scan->detections.size();
+      }
+      ASSERT_GT(n, 0.0);
+      const double expected = at_mean ? sum / n : t_end - 0.5 * o.window_s;
+      EXPECT_NEAR(c.t.seconds, expected, 1e-9) << "t_end=" << t_end;
+      EXPECT_GT(c.t.seconds, last_t);
+      EXPECT_GT(c.t.seconds, t_end - o.window_s);
+      EXPECT_LE(c.t.seconds, t_end);
+      last_t = c.t.seconds;
+      ++cycles;
+    }
+    EXPECT_GT(cycles, 20);
+  }
+}
+
 TEST(EgoMotion, BadInputIsReportedAndSkipped) {
   const auto sensors = StandardCarRadars(2);
   RadarOdometry odometry(sensors, RadarOdometryOptions{});
