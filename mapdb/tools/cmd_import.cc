@@ -88,7 +88,7 @@ int RunImportCommand(int argc, const char* const* argv) {
     };
   }
   if (!quiet) {
-    // Reading a GeoJSON file: at most one line a second, and the end of each pass.
+    // Reading the file (GeoJSON or XML): at most one line a second, and the end of each pass.
     auto last_read_line_s = std::make_shared<double>(-1.0);
     options.read_progress = [start, last_read_line_s](const ImportReadProgress& p) {
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
