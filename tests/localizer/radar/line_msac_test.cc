@@ -99,6 +99,34 @@ TEST(LineMsac, SplitsInliersAtGaps) {
   EXPECT_NEAR(hi, 26.0, 0.5);
 }
 
+// A row of parallel-parked cars seen along the flanks (4.5 m bodies, 1.3 m apart, as dense as a
+// wall): with a gap split below the space between the cars (1.2 m) and a minimum length above a
+// car's (5 m) it falls apart into pieces that are no line, while a wall of the same extent and
+// density stays one line; with the defaults (2 m, 4 m) the row is a line.
+TEST(LineMsac, RowOfParkedCarsSplitsBelowTheSpaceBetweenCars) {
+  for (uint32_t seed : {1u, 2u, 3u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937 rng(seed);
+    std::vector<Eigen::Vector2d> row;
+    for (int car = 0; car < 4; ++car) {
+      const double x0 = 5.8 * car;
+      Append(NoisySegment({x0, 4.0}, {x0 + 4.5, 4.0}, 0.05, 40, &rng), &row);
+    }
+    LineMsacOptions options;
+    options.seed = seed;
+    options.max_gap_m = 1.2;
+    options.min_length_m = 5.0;
+    EXPECT_TRUE(ExtractLines(row, {}, options).lines.empty());
+    const std::vector<Eigen::Vector2d> wall = NoisySegment({0.0, 4.0}, {21.9, 4.0}, 0.05, 160, &rng);
+    const LineMsacResult walls = ExtractLines(wall, {}, options);
+    ASSERT_EQ(walls.lines.size(), 1u);
+    EXPECT_GT(walls.lines[0].segment.Length(), 20.5);  // The inliers' extent: ends within the spacing.
+    options = LineMsacOptions{};
+    options.seed = seed;
+    EXPECT_FALSE(ExtractLines(row, {}, options).lines.empty());
+  }
+}
+
 TEST(LineMsac, MergesOverlappingCollinearSegments) {
   // Two halves of one wall given as separate candidates of two lines: a and b overlap.
   std::mt19937 rng(9);
