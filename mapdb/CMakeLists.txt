@@ -22,6 +22,9 @@ add_library(rl_mapdb
   observation_store.cc
   merge_math.cc
   merge.cc
+  merge_candidates.cc
+  merge_landmarks.cc
+  merge_queries.cc
   review_rows.cc
   review_store.cc
 )
