@@ -31,6 +31,7 @@ namespace {
 struct RunArgs {
   std::string drive, out, map, sensors = "all", initial_pose, odometry, features;
   int64_t window = 40;
+  int64_t feature_threads = 0;
   double rate_hz = 20.0;
   bool quiet = false;
   bool map_consensus = false;
@@ -44,6 +45,16 @@ bool IsHttpUrl(const std::string& s) { return s.rfind("http://", 0) == 0; }
 
 double UnixNowS() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+double ProcessCpuS() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + ts.tv_nsec * 1e-9;
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 double ThreadCpuMs() {
@@ -73,6 +84,8 @@ int RunRunCommand(int argc, const char* const* argv) {
   flags.AddDouble("rate", &args.rate_hz, "graph update and output rate (Hz, >= 10)");
   flags.AddString("odometry", &args.odometry, "radar odometry file (odometry.csv) to use instead of computing it");
   flags.AddString("features", &args.features, "radar features file (features.csv) to use instead of computing them");
+  flags.AddInt("feature-threads", &args.feature_threads,
+               "threads for the radar feature extraction (0: the cores, at most 2; same features for any count)");
   flags.AddBool("quiet", &args.quiet, "no progress output");
   flags.AddBool("map-consensus", &args.map_consensus,
                 "radar map associations must agree on one rigid correction of the window (map_consensus.h; off by default)");
@@ -90,6 +103,9 @@ int RunRunCommand(int argc, const char* const* argv) {
     std::cerr << "localizer run: " << s.message() << "\n";
     return 1;
   };
+  if (args.feature_threads < 0 || args.feature_threads > 64) {
+    return fail(InvalidArgumentError("--feature-threads must be in [0, 64]"));
+  }
   if (!(args.rate_hz >= 10.0 && args.rate_hz <= 1000.0)) {
     return fail(InvalidArgumentError("--rate must be in [10, 1000] Hz (poses.csv needs >= 10 Hz)"));
   }
@@ -124,6 +140,16 @@ int RunRunCommand(int argc, const char* const* argv) {
     options.initial_pose = SE2((*v)[0], (*v)[1], (*v)[2]);
   }
 
+  // Where the time goes (run_summary.json "phases"): wall and process CPU per phase.
+  std::vector<PhaseTime> phases;
+  auto phase_wall0 = std::chrono::steady_clock::now();
+  double phase_cpu0 = ProcessCpuS();
+  auto end_phase = [&](const std::string& name) {
+    phases.push_back(PhaseTime{name, SecondsSince(phase_wall0), ProcessCpuS() - phase_cpu0});
+    phase_wall0 = std::chrono::steady_clock::now();
+    phase_cpu0 = ProcessCpuS();
+  };
+
   // The map.
   std::string map_path = args.map;
   if (map_path.empty() && log->MapPath()) map_path = *log->MapPath();
@@ -144,8 +170,13 @@ int RunRunCommand(int argc, const char* const* argv) {
   RunInputOptions input_options;
   input_options.odometry_file = args.odometry;
   input_options.features_file = args.features;
+  input_options.feature_threads = static_cast<int>(args.feature_threads);
+  end_phase("open drive, load map");
   auto inputs = LoadRunInputs(*log, *sensors, **projection, input_options, progress);
   if (!inputs.ok()) return fail(inputs.status());
+  phases.insert(phases.end(), inputs->phases.begin(), inputs->phases.end());
+  phase_wall0 = std::chrono::steady_clock::now();
+  phase_cpu0 = ProcessCpuS();
   for (const std::string& n : inputs->notes) progress << "run: " << n << "\n";
   options.expect_gnss = !inputs->gnss.empty();
   std::unique_ptr<FleetLink> fleet;
@@ -184,6 +215,7 @@ int RunRunCommand(int argc, const char* const* argv) {
   std::filesystem::create_directories(args.out, ec);
   if (ec) return fail(UnavailableError(args.out + ": cannot create: " + ec.message()));
 
+  end_phase("map service, localizer set-up");
   // Feed the streams in time order; update the graph on a fixed tick.
   std::vector<PoseEstimate> poses;
   std::vector<double> update_wall_ms, update_cpu_ms, fleet_wall_ms;
@@ -226,6 +258,7 @@ int RunRunCommand(int argc, const char* const* argv) {
     }
   }
 
+  end_phase("graph updates (paper Sec. III-A), 'rate' Hz ticks");
   if (fleet) fleet->Finish(inputs->t_end_s, **localizer, progress);
 
   // Outputs.
@@ -242,6 +275,7 @@ int RunRunCommand(int argc, const char* const* argv) {
     return fail(s);
   }
 
+  end_phase("outputs (poses, odometry, landmarks, map associations)");
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   int associated = 0;
   for (const auto& l : landmarks) associated += l.map_id.has_value() ? 1 : 0;
@@ -267,6 +301,15 @@ int RunRunCommand(int argc, const char* const* argv) {
   summary["landmarks"] = static_cast<int64_t>(landmarks.size());
   summary["landmarks_map_associated"] = associated;
   summary["landmarks_new"] = static_cast<int64_t>(landmarks.size()) - associated;
+  json::Value phase_list = json::Value::MakeArray();
+  for (const PhaseTime& p : phases) {
+    json::Value v = json::Value::MakeObject();
+    v["name"] = p.name;
+    v["wall_s"] = p.wall_s;
+    v["cpu_s"] = p.cpu_s;
+    phase_list.push_back(v);
+  }
+  summary["phases"] = phase_list;
   summary["graph_update_wall"] = TimeDistribution(update_wall_ms);
   summary["graph_update_cpu"] = TimeDistribution(update_cpu_ms);
   if (fleet) summary["map_service_cycle_wall"] = TimeDistribution(fleet_wall_ms);

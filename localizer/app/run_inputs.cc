@@ -1,9 +1,13 @@
 #include "localizer/app/run_inputs.h"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <map>
+#include <thread>
 
 #include "common/flags.h"
 #include "localizer/eval/odometry_eval.h"
@@ -56,6 +60,35 @@ std::string SensorSelection::ToString() const {
 }
 
 namespace {
+
+double ProcessCpuS() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + ts.tv_nsec * 1e-9;
+}
+
+// Wall and process CPU time since the last Record (or construction), appended to `phases`.
+class PhaseClock {
+ public:
+  explicit PhaseClock(std::vector<PhaseTime>* phases) : phases_(phases) { Restart(); }
+  void Record(const std::string& name) {
+    PhaseTime p;
+    p.name = name;
+    p.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+    p.cpu_s = ProcessCpuS() - cpu0_;
+    phases_->push_back(p);
+    Restart();
+  }
+
+ private:
+  void Restart() {
+    wall0_ = std::chrono::steady_clock::now();
+    cpu0_ = ProcessCpuS();
+  }
+  std::vector<PhaseTime>* phases_;
+  std::chrono::steady_clock::time_point wall0_;
+  double cpu0_ = 0.0;
+};
 
 slam::TwistSample FromOdometry(const OdometrySample& o, const Eigen::Matrix3d* cov_omega_vx_vy,
                                const RunInputOptions& options) {
@@ -112,13 +145,16 @@ Status ComputeRadarOdometry(const io::DriveLog& log, const std::vector<RadarScan
                             const RunInputOptions& options, RunInputs* in, std::vector<radar::RadarSensor>* sensors,
                             std::ostream& progress) {
   *sensors = radar::RadarSensorsFromDrive(log.info());
+  PhaseClock clock(&in->phases);
   OdometryPass pass = RunOdometry(scans, *sensors, options.radar_self_calibration);
   if (options.radar_self_calibration && !pass.observations.empty()) {
+    clock.Record("radar odometry, calibration pass (Step 3b reference)");
     const std::vector<OdometrySample>& samples = pass.samples;
     radar::SetReferenceMotion([&](Timestamp t) { return eval::InterpolateOdometry(samples, t); }, &pass.observations);
     const radar::Calibration calibration =
         radar::CalibrateOffline(pass.observations, *sensors, radar::CalibrationOptions{});
     *sensors = calibration.Apply(*sensors);
+    clock.Record("radar calibration solve (Step 3b)");
     pass = RunOdometry(scans, *sensors, false);
     in->radar_calibrated = true;
     in->notes.push_back("radar: mountings self-calibrated (Step 3b offline, radar odometry as reference)");
@@ -127,6 +163,7 @@ Status ComputeRadarOdometry(const io::DriveLog& log, const std::vector<RadarScan
     in->radar_odometry.push_back(pass.samples[k]);
     in->twists.push_back(FromOdometry(pass.samples[k], &pass.covariances[k], options));
   }
+  clock.Record("radar odometry");
   in->radar_odometry_computed = true;
   progress << "run: radar odometry: " << in->radar_odometry.size() << " cycles";
   if (pass.issues > 0) progress << " (" << pass.issues << " scans skipped)";
@@ -157,34 +194,52 @@ void ComputeRadarFeatures(const io::DriveLog& log, const std::vector<RadarScan>&
   }
   const radar::FeatureOptions feature_options;
   const std::vector<Timestamp> ends = radar::WindowEnds(scans.front().t, scans.back().t, agg);
-  size_t begin = 0;
-  for (size_t w = 0; w < ends.size(); ++w) {
-    const Timestamp t_end = ends[w];
-    while (begin < scans.size() && scans[begin].t <= t_end - agg.window_s) ++begin;
-    size_t end = begin;
-    while (end < scans.size() && scans[end].t <= t_end) ++end;
-    const std::vector<RadarScan> window_scans(scans.begin() + begin, scans.begin() + end);
-    const radar::AggregatedWindow window = radar::AggregateWindow(window_scans, info, motion, t_end, agg);
-    if (window.num_static == 0) continue;
-    const radar::FeatureExtraction x = radar::ExtractFeatures(window, feature_options);
-    slam::ObservationBatch batch;
-    batch.t = t_end;
-    batch.source = slam::MeasurementSource::kRadar;
-    for (const radar::RadarFeature& f : x.features) {
-      slam::Observation& o = batch.observations.emplace_back();
-      o.kind = f.kind;
-      if (f.kind == ObservationKind::kPoint) {
-        o.p0_in_vehicle = f.position_in_vehicle;
-      } else {
-        o.p0_in_vehicle = f.segment_in_vehicle.a;
-        o.p1_in_vehicle = f.segment_in_vehicle.b;
+  // One batch slot per window: the windows are independent (a window reads the scans, the
+  // motion stream and the options, all const), so each thread takes the next window and writes
+  // its slot; the result is the same for any thread count and scheduling.
+  std::vector<slam::ObservationBatch> slots(ends.size());
+  std::atomic<size_t> next_window{0};
+  auto work = [&]() {
+    for (size_t w = next_window.fetch_add(1); w < ends.size(); w = next_window.fetch_add(1)) {
+      const Timestamp t_end = ends[w];
+      const auto first = std::upper_bound(scans.begin(), scans.end(), t_end - agg.window_s,
+                                          [](Timestamp t, const RadarScan& s) { return t < s.t; });
+      const auto last = std::upper_bound(first, scans.end(), t_end,
+                                         [](Timestamp t, const RadarScan& s) { return t < s.t; });
+      const std::vector<RadarScan> window_scans(first, last);
+      const radar::AggregatedWindow window = radar::AggregateWindow(window_scans, info, motion, t_end, agg);
+      if (window.num_static == 0) continue;
+      const radar::FeatureExtraction x = radar::ExtractFeatures(window, feature_options);
+      slam::ObservationBatch& batch = slots[w];
+      batch.t = t_end;
+      batch.source = slam::MeasurementSource::kRadar;
+      for (const radar::RadarFeature& f : x.features) {
+        slam::Observation& o = batch.observations.emplace_back();
+        o.kind = f.kind;
+        if (f.kind == ObservationKind::kPoint) {
+          o.p0_in_vehicle = f.position_in_vehicle;
+        } else {
+          o.p0_in_vehicle = f.segment_in_vehicle.a;
+          o.p1_in_vehicle = f.segment_in_vehicle.b;
+        }
+        o.sigma_m = f.sigma_m;
       }
-      o.sigma_m = f.sigma_m;
     }
+  };
+  int threads = options.feature_threads;
+  if (threads <= 0) threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 2);
+  // All windows run on worker threads, also with one thread: the allocations of the extraction
+  // then never touch the calling thread's heap arena, whose layout (and with it the address
+  // order of the graph's blocks later) stays the same for any thread count.
+  std::vector<std::thread> workers;
+  for (int k = 0; k < threads; ++k) workers.emplace_back(work);
+  for (std::thread& h : workers) h.join();
+  for (slam::ObservationBatch& batch : slots) {
+    if (batch.observations.empty()) continue;
     in->radar_features += static_cast<int>(batch.observations.size());
-    if (!batch.observations.empty()) in->batches.push_back(std::move(batch));
-    if (w % 500 == 0) progress << "run: radar features " << w << "/" << ends.size() << " windows\n";
+    in->batches.push_back(std::move(batch));
   }
+  progress << "run: radar features: " << ends.size() << " windows on " << threads << " thread(s)\n";
   in->radar_features_computed = true;
 }
 
@@ -203,6 +258,7 @@ StatusOr<RunInputs> LoadRunInputs(const io::DriveLog& log, const SensorSelection
                                   const Projection& projection, const RunInputOptions& options,
                                   std::ostream& progress) {
   RunInputs in;
+  PhaseClock clock(&in.phases);
   double t_begin = std::numeric_limits<double>::infinity(), t_end = -t_begin;
   auto span = [&](Timestamp t) {
     t_begin = std::min(t_begin, t.seconds);
@@ -276,6 +332,7 @@ StatusOr<RunInputs> LoadRunInputs(const io::DriveLog& log, const SensorSelection
     for (auto& [key, b] : grouped) in.batches.push_back(std::move(b));
     in.notes.push_back("landmarks.csv: " + std::to_string(in.landmark_observations) + " observations used");
   }
+  clock.Record("read wheel, imu, gnss, landmarks.csv");
   if (sensors.radar && log.Has(io::Stream::kRadar)) {
     std::vector<RadarScan> scans;
     std::vector<radar::RadarSensor> sensors_used;  // Empty: drive.json's mountings.
@@ -284,6 +341,7 @@ StatusOr<RunInputs> LoadRunInputs(const io::DriveLog& log, const SensorSelection
       progress << "run: reading " << log.PathOf(io::Stream::kRadar) << "\n";
       RL_ASSIGN_OR_RETURN(scans, log.ReadAllRadar());
       std::stable_sort(scans.begin(), scans.end(), [](const RadarScan& a, const RadarScan& b) { return a.t < b.t; });
+      clock.Record("read radar.csv");
     }
     if (!options.odometry_file.empty()) {
       RL_ASSIGN_OR_RETURN(in.radar_odometry, io::ReadAllOdometry(options.odometry_file));
@@ -330,7 +388,9 @@ StatusOr<RunInputs> LoadRunInputs(const io::DriveLog& log, const SensorSelection
           motion.push_back(o);
         }
       }
+      PhaseClock feature_clock(&in.phases);
       ComputeRadarFeatures(log, scans, motion, sensors_used, options, &in, progress);
+      feature_clock.Record("radar features");
     }
     if (!scans.empty()) {
       span(scans.front().t);
@@ -339,10 +399,12 @@ StatusOr<RunInputs> LoadRunInputs(const io::DriveLog& log, const SensorSelection
     in.notes.push_back("radar: " + std::to_string(in.radar_odometry.size()) + " odometry cycles, " +
                        std::to_string(in.radar_features) + " features");
   }
+  clock = PhaseClock(&in.phases);
   std::stable_sort(in.twists.begin(), in.twists.end(),
                    [](const slam::TwistSample& a, const slam::TwistSample& b) { return a.t < b.t; });
   std::stable_sort(in.batches.begin(), in.batches.end(),
                    [](const slam::ObservationBatch& a, const slam::ObservationBatch& b) { return a.t < b.t; });
+  clock.Record("sort inputs");
   if (!std::isfinite(t_begin)) return InvalidArgumentError(log.dir() + ": none of the selected sensors has data");
   in.t_begin_s = t_begin;
   in.t_end_s = t_end;

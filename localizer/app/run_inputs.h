@@ -41,6 +41,18 @@ struct RunInputOptions {
   double radar_min_sigma_vx_mps = 0.03;
   double radar_min_sigma_vy_mps = 0.05;
   double radar_min_sigma_yaw_rate_radps = 0.012;
+  // Threads for the radar feature extraction (paper Sec. III-C, one 400 ms window per task; the
+  // windows are independent, so the features and their order do not depend on it). 0: as many
+  // as the machine has cores, at most 2.
+  int feature_threads = 0;
+};
+
+// Wall and CPU time of one phase of reading the inputs (run_summary.json "phases"). CPU is the
+// process's (all threads), so a phase run on two threads shows CPU above wall.
+struct PhaseTime {
+  std::string name;
+  double wall_s = 0.0;
+  double cpu_s = 0.0;
 };
 
 struct RunInputs {
@@ -55,6 +67,7 @@ struct RunInputs {
   int landmark_observations = 0;
   std::vector<std::string> notes;                   // What was used, what was absent.
   double t_begin_s = 0.0, t_end_s = 0.0;
+  std::vector<PhaseTime> phases;                    // In the order they ran.
 };
 
 StatusOr<RunInputs> LoadRunInputs(const io::DriveLog& log, const SensorSelection& sensors,

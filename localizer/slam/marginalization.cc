@@ -88,6 +88,10 @@ std::optional<LinearSystem> LinearizeEliminated(const std::vector<ResidualTerm>&
     std::map<int, Eigen::MatrixXd> H_ef;  // Offset of the kept block -> coupling.
   };
   std::unordered_map<double*, Eliminated> eliminated;
+  // The eliminated blocks in the order the terms first name them: the Schur updates below run
+  // in this order, not in the hash order of the block addresses, which changes from run to run
+  // (address space layout) and with it the rounding of H and g.
+  std::vector<double*> eliminated_order;
   Eigen::VectorXd r;
   std::vector<RowMajorMatrix> jac;
   for (const ResidualTerm& term : terms) {
@@ -102,6 +106,7 @@ std::optional<LinearSystem> LinearizeEliminated(const std::vector<ResidualTerm>&
     Eliminated* e = nullptr;
     int e_index = -1;
     if (e_block != nullptr) {
+      if (eliminated.count(e_block) == 0) eliminated_order.push_back(e_block);
       e = &eliminated[e_block];
       const int size = layouts.at(e_block).size;
       if (e->H_ee.size() == 0) {
@@ -131,7 +136,8 @@ std::optional<LinearSystem> LinearizeEliminated(const std::vector<ResidualTerm>&
     }
   }
   // H_ff -= H_fe H_ee^-1 H_ef, g_f -= H_fe H_ee^-1 g_e, one eliminated block at a time.
-  for (auto& [block, e] : eliminated) {
+  for (double* block : eliminated_order) {
+    const Eliminated& e = eliminated.at(block);
     const Eigen::LDLT<Eigen::MatrixXd> ldlt(e.H_ee);
     if (ldlt.info() != Eigen::Success) return std::nullopt;
     for (const auto& [off_a, c_a] : e.H_ef) {

@@ -247,8 +247,14 @@ std::vector<LandmarkStateId> SlidingWindowGraph::MarginalizeOldPoses() {
             std::count_if(l->observed_by.begin(), l->observed_by.end(), [&](NodeId n) { return n != oldest; }));
       }
     }
+    // The terms in the problem's residual order: `blocks` (a hash set of addresses, as is
+    // Ceres' per-block residual set with fast removal) iterates in an order that changes from
+    // run to run, and the sums of the linearisation would round differently with it.
+    std::vector<ceres::ResidualBlockId> all_blocks;
+    problem_->GetResidualBlocks(&all_blocks);
     std::vector<ResidualTerm> terms;
-    for (ceres::ResidualBlockId id : blocks) {
+    for (ceres::ResidualBlockId id : all_blocks) {
+      if (!blocks.count(id)) continue;
       ResidualTerm term = TermOf(id);
       if (options_.marginal_drop_min_observations > 0 && term.blocks.size() == 2 && term.blocks[0] == p.x) {
         auto it = other_observations.find(term.blocks[1]);
