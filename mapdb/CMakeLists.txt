@@ -16,6 +16,7 @@ add_library(rl_mapdb
   osm_rules.cc
   import.cc
   import_osm_geojson.cc
+  chunked_input.cc
   geojson_stream.cc
   import_osm_xml.cc
   export_geojson.cc

@@ -1,10 +1,7 @@
 #include "mapdb/geojson_stream.h"
 
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <cstring>
-#include <fstream>
 
 namespace rl::mapdb {
 namespace {
@@ -19,13 +16,13 @@ class StreamReader {
  public:
   StreamReader(const GeoJsonInput& input, const GeoJsonReadOptions& options,
                const GeoJsonFeatureFn& on_feature)
-      : input_(input), options_(options), on_feature_(on_feature) {}
+      : source_(input), options_(options), on_feature_(on_feature) {}
 
   Status Run() {
     RL_RETURN_IF_ERROR(Open());
     SkipWhitespace();
     if (Peek() == 0xEF && Consume("\xEF\xBB\xBF")) SkipWhitespace();  // UTF-8 byte order mark.
-    if (Peek() < 0) return read_status_.ok() ? ErrorHere("the file is empty") : read_status_;
+    if (Peek() < 0) return source_.status().ok() ? ErrorHere("the file is empty") : source_.status();
     if (Peek() != '{') {
       return ErrorHere("not a GeoJSON FeatureCollection: the document is not a JSON object");
     }
@@ -38,7 +35,7 @@ class StreamReader {
     }
     SkipWhitespace();
     if (Peek() >= 0) return ErrorHere("unexpected text after the JSON document");
-    if (!read_status_.ok()) return read_status_;
+    if (!source_.status().ok()) return source_.status();
     if (!type_) {
       return InvalidArgumentError("not a GeoJSON FeatureCollection (no \"type\": \"FeatureCollection\")");
     }
@@ -49,19 +46,11 @@ class StreamReader {
 
  private:
   Status Open() {
-    if (!input_.is_file) {
-      bytes_total_ = static_cast<int64_t>(input_.text.size());
-      return Status::Ok();
-    }
-    file_.open(input_.path, std::ios::binary);
-    if (!file_) return NotFoundError("cannot open '" + input_.path + "'");
-    struct stat st {};
-    if (::stat(input_.path.c_str(), &st) == 0) bytes_total_ = static_cast<int64_t>(st.st_size);
-    return Status::Ok();
+    return source_.Open();
   }
 
   // Appends the next chunk to the window; false at the end of the input (or a read error,
-  // kept in read_status_).
+  // kept in source_.status()).
   bool Fill() {
     if (eof_) return false;
     const size_t keep = pin_ != kNotPinned ? pin_ : pos_;
@@ -72,32 +61,18 @@ class StreamReader {
       pos_ -= keep;
       if (pin_ != kNotPinned) pin_ -= keep;
     }
-    const size_t chunk = std::max<size_t>(1, options_.chunk_bytes);
-    const size_t old_size = buf_.size();
-    size_t n = 0;
-    if (input_.is_file) {
-      buf_.resize(old_size + chunk);
-      file_.read(&buf_[old_size], static_cast<std::streamsize>(chunk));
-      n = static_cast<size_t>(file_.gcount());
-      buf_.resize(old_size + n);
-      if (file_.bad()) read_status_ = DataLossError("cannot read '" + input_.path + "'");
-    } else {
-      const size_t at = static_cast<size_t>(bytes_read_);
-      n = std::min(chunk, input_.text.size() - at);
-      buf_.append(input_.text.data() + at, n);
-    }
+    const size_t n = source_.Append(options_.chunk_bytes, &buf_);
     if (n == 0) {
       eof_ = true;
       return false;
     }
-    bytes_read_ += static_cast<int64_t>(n);
     Progress();
     return true;
   }
 
   void Progress(bool done = false) {
     if (!options_.progress) return;
-    options_.progress(GeoJsonReadProgress{bytes_read_, bytes_total_, features_read_, done});
+    options_.progress(GeoJsonReadProgress{source_.bytes_read(), source_.bytes_total(), features_read_, done});
   }
 
   // The byte at pos_, or -1 at the end of the input.
@@ -153,7 +128,7 @@ class StreamReader {
   }
 
   Status Truncated(const std::string& inside) {
-    if (!read_status_.ok()) return read_status_;
+    if (!source_.status().ok()) return source_.status();
     pos_ = buf_.size();
     return DataLossError(Where(Locate(pos_)) + ": unexpected end of the file (truncated?) " + inside);
   }
@@ -302,18 +277,16 @@ class StreamReader {
     }
   }
 
-  const GeoJsonInput& input_;
+  ChunkedSource source_;
   const GeoJsonReadOptions& options_;
   const GeoJsonFeatureFn& on_feature_;
-  std::ifstream file_;
-  Status read_status_;
   std::string buf_;
   int64_t base_ = 0;
   size_t pos_ = 0;
   size_t pin_ = kNotPinned;
   bool eof_ = false;
   int64_t counted_to_ = 0, line_ = 1, line_start_ = 0;
-  int64_t bytes_read_ = 0, bytes_total_ = 0, features_read_ = 0;
+  int64_t features_read_ = 0;
   bool type_seen_ = false, type_ = false, features_seen_ = false;
 };
 

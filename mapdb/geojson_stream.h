@@ -18,17 +18,12 @@
 
 #include "common/json.h"
 #include "common/status.h"
+#include "mapdb/chunked_input.h"
 
 namespace rl::mapdb {
 
 // The document: a file read in chunks, or a text already in memory (not copied as a whole).
-struct GeoJsonInput {
-  static GeoJsonInput File(std::string path) { return GeoJsonInput{std::move(path), {}, true}; }
-  static GeoJsonInput Text(std::string_view text) { return GeoJsonInput{{}, text, false}; }
-  std::string path;
-  std::string_view text;
-  bool is_file = false;
-};
+using GeoJsonInput = DocumentInput;
 
 // Where a feature starts in the file.
 struct FeatureLocation {

@@ -1,7 +1,5 @@
 #include "mapdb/xml_stream.h"
 
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <cctype>
@@ -65,21 +63,13 @@ const std::string* XmlTag::Find(std::string_view attribute) const {
 }
 
 XmlPullReader::XmlPullReader(XmlInput input, XmlReadOptions options)
-    : input_(std::move(input)), options_(options) {}
+    : source_(std::move(input)), options_(options) {}
 
 XmlPullReader::~XmlPullReader() = default;
 
 Status XmlPullReader::Open() {
   opened_ = true;
-  if (!input_.is_file) {
-    bytes_total_ = static_cast<int64_t>(input_.text.size());
-    return Status::Ok();
-  }
-  file_.open(input_.path, std::ios::binary);
-  if (!file_) return NotFoundError("cannot open '" + input_.path + "'");
-  struct stat st {};
-  if (::stat(input_.path.c_str(), &st) == 0) bytes_total_ = static_cast<int64_t>(st.st_size);
-  return Status::Ok();
+  return source_.Open();
 }
 
 bool XmlPullReader::Fill() {
@@ -90,20 +80,8 @@ bool XmlPullReader::Fill() {
     if (utf8_pending_ > 0) utf8_lead_ -= pos_;
     pos_ = 0;
   }
-  const size_t chunk = std::max<size_t>(1, options_.chunk_bytes);
   const size_t old_size = buf_.size();
-  size_t n = 0;
-  if (input_.is_file) {
-    buf_.resize(old_size + chunk);
-    file_.read(&buf_[old_size], static_cast<std::streamsize>(chunk));
-    n = static_cast<size_t>(file_.gcount());
-    buf_.resize(old_size + n);
-    if (file_.bad()) read_status_ = DataLossError("cannot read '" + input_.path + "'");
-  } else {
-    const size_t at = static_cast<size_t>(bytes_in_);
-    n = std::min(chunk, input_.text.size() - at);
-    buf_.append(input_.text.data() + at, n);
-  }
+  const size_t n = source_.Append(options_.chunk_bytes, &buf_);
   if (n == 0) {
     eof_ = true;
     if (utf8_pending_ > 0) {
@@ -112,7 +90,6 @@ bool XmlPullReader::Fill() {
     }
     return false;
   }
-  bytes_in_ += static_cast<int64_t>(n);
   ValidateNewBytes(old_size);
   return true;
 }
@@ -203,7 +180,7 @@ Status XmlPullReader::Error(const XmlPosition& where, const std::string& what) c
 // The data ended (Peek() < 0) inside something that started at `started`: a read error, a bad
 // byte, or the end of the file.
 Status XmlPullReader::EndError(const XmlPosition& started, const std::string& inside) {
-  if (!read_status_.ok()) return read_status_;
+  if (!source_.status().ok()) return source_.status();
   if (!bad_.empty()) return Error(at_, bad_);
   return DataLossError(at_.ToString() + ": the file ends inside " + inside + " that starts at " +
                        started.ToString() + " (truncated?)");
@@ -400,7 +377,7 @@ StatusOr<bool> XmlPullReader::Next(XmlTag* tag) {
       c = Peek();
     }
     if (c < 0) {
-      if (!read_status_.ok()) return read_status_;
+      if (!source_.status().ok()) return source_.status();
       if (!bad_.empty()) return Error(at_, bad_);
       if (!open_.empty()) {
         return DataLossError(at_.ToString() + ": the file ends inside <" + open_.back().name +

@@ -15,24 +15,18 @@
 // from 1); a cut file is a DataLoss error naming the element it ends in.
 
 #include <cstdint>
-#include <fstream>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "common/status.h"
+#include "mapdb/chunked_input.h"
 
 namespace rl::mapdb {
 
 // The document: a file read in chunks, or a text already in memory (read in chunks as well).
-struct XmlInput {
-  static XmlInput File(std::string path) { return XmlInput{std::move(path), {}, true}; }
-  static XmlInput Text(std::string_view text) { return XmlInput{{}, text, false}; }
-  std::string path;
-  std::string_view text;
-  bool is_file = false;
-};
+using XmlInput = DocumentInput;
 
 struct XmlPosition {
   int64_t line = 1;     // From 1.
@@ -78,7 +72,7 @@ class XmlPullReader {
   StatusOr<bool> Next(XmlTag* tag);
 
   int64_t bytes_read() const { return at_.byte; }   // Consumed by the tokenizer.
-  int64_t bytes_total() const { return bytes_total_; }  // File size (0 until opened).
+  int64_t bytes_total() const { return source_.bytes_total(); }  // File size (0 until opened).
   XmlPosition position() const { return at_; }
 
  private:
@@ -98,14 +92,10 @@ class XmlPullReader {
   Status ReadEntity(std::string* out);
   Status ReadTag(XmlTag* tag);
 
-  XmlInput input_;
+  ChunkedSource source_;
   XmlReadOptions options_;
   bool opened_ = false;
-  std::ifstream file_;
-  int64_t bytes_total_ = 0;
-  int64_t bytes_in_ = 0;             // Read from the input so far.
   bool eof_ = false;
-  Status read_status_;
   std::string buf_;                  // Unconsumed bytes: buf_[pos_..].
   size_t pos_ = 0;
   // Bytes before limit_ are valid; a bad byte (or an incomplete UTF-8 sequence at the end) sits

@@ -6,6 +6,8 @@
 #include <limits>
 #include <sstream>
 
+#include "localizer/eval/svg_text.h"
+
 namespace rl::app {
 namespace {
 
@@ -36,17 +38,6 @@ std::string F(double v) {
   char b[32];
   std::snprintf(b, sizeof(b), "%.1f", v);
   return b;
-}
-
-std::string Escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else o += c;
-  }
-  return o;
 }
 
 }  // namespace
@@ -177,7 +168,7 @@ std::string PathsSvg(const std::vector<PlotPath>& paths, const std::string& titl
   std::ostringstream s;
   s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H
     << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  s << "<text x=\"" << W / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">" << Escape(title) << "</text>\n";
+  s << "<text x=\"" << W / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">" << eval::SvgEscape(title) << "</text>\n";
   // Scale bar: a round length near a fifth of the plot.
   const double bar_m = std::pow(10.0, std::floor(std::log10(span_m / 5.0)));
   s << "<line x1=\"" << margin << "\" y1=\"" << H - 15 << "\" x2=\"" << F(margin + bar_m * scale) << "\" y2=\""
@@ -188,7 +179,7 @@ std::string PathsSvg(const std::vector<PlotPath>& paths, const std::string& titl
     const double ly = 40 + 20.0 * k;
     s << "<line x1=\"" << margin << "\" y1=\"" << ly << "\" x2=\"" << margin + 30 << "\" y2=\"" << ly << "\" stroke=\""
       << p.color << "\" stroke-width=\"3\"/>\n<text x=\"" << margin + 38 << "\" y=\"" << ly + 4 << "\">"
-      << Escape(p.label) << "</text>\n";
+      << eval::SvgEscape(p.label) << "</text>\n";
     if (p.points_m.empty()) continue;
     const size_t step = std::max<size_t>(1, p.points_m.size() / 4000);
     if (p.dots) {

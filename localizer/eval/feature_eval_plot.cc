@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "localizer/eval/svg_text.h"
+
 namespace rl::eval {
 
 namespace {
@@ -12,17 +14,6 @@ std::string Num(double v) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%.1f", v);
   return buf;
-}
-
-std::string Escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
-  }
-  return out;
 }
 
 class Canvas {
@@ -84,10 +75,10 @@ std::string RenderFeaturePlotSvg(const FeaturePlotData& data, int width_px) {
   svg += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + std::to_string(c.width()) +
          "\" height=\"" + std::to_string(c.height()) + "\" font-family=\"sans-serif\">\n";
   svg += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  svg += "<text x=\"10\" y=\"24\" font-size=\"18\">" + Escape(data.title) + "</text>\n";
+  svg += "<text x=\"10\" y=\"24\" font-size=\"18\">" + SvgEscape(data.title) + "</text>\n";
   for (size_t i = 0; i < data.notes.size(); ++i) {
     svg += "<text x=\"10\" y=\"" + std::to_string(44 + 18 * i) + "\" font-size=\"13\">" +
-           Escape(data.notes[i]) + "</text>\n";
+           SvgEscape(data.notes[i]) + "</text>\n";
   }
 
   // Grid every 10 m (or 50 m for large extents), with labels.
@@ -179,7 +170,7 @@ std::string RenderFeaturePlotSvg(const FeaturePlotData& data, int width_px) {
          "<text x=\"456\" y=\"" + std::to_string(ly) + "\">line features</text>"
          "<rect x=\"560\" y=\"" + std::to_string(ly - 8) + "\" width=\"8\" height=\"8\" stroke=\"#2ca02c\" fill=\"none\"/>"
          "<text x=\"574\" y=\"" + std::to_string(ly) + "\">true world (if given)</text>"
-         "<text x=\"740\" y=\"" + std::to_string(ly) + "\">" + Escape(data.frame_label) + "; grid " + Num(step) + " m</text>"
+         "<text x=\"740\" y=\"" + std::to_string(ly) + "\">" + SvgEscape(data.frame_label) + "; grid " + Num(step) + " m</text>"
          "</g>\n";
   svg += "</svg>\n";
   return svg;

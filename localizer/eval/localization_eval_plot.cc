@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "localizer/eval/svg_text.h"
+
 namespace rl::eval {
 namespace {
 
@@ -12,17 +14,6 @@ std::string F(double v) {
   char b[32];
   std::snprintf(b, sizeof(b), "%.2f", v);
   return b;
-}
-
-std::string Escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else o += c;
-  }
-  return o;
 }
 
 std::string ErrorColor(double e, double max_e) {
@@ -56,7 +47,7 @@ std::string ErrorCdfSvg(const LocalizationEval& eval, const std::string& title) 
   std::ostringstream s;
   s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
   s << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  s << "<text x=\"" << W / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">" << Escape(title) << "</text>\n";
+  s << "<text x=\"" << W / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">" << SvgEscape(title) << "</text>\n";
   for (int i = 0; i <= 5; ++i) {
     const double p = i / 5.0, v = x_max * i / 5.0;
     s << "<line x1=\"" << L << "\" y1=\"" << F(Y(p)) << "\" x2=\"" << W - R << "\" y2=\"" << F(Y(p)) << "\" stroke=\"#ddd\"/>\n";
@@ -112,7 +103,7 @@ std::string ErrorPathSvg(const LocalizationEval& eval, const std::vector<Eigen::
   std::ostringstream s;
   s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << F(H) << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
   s << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  s << "<text x=\"" << W / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">" << Escape(title) << "</text>\n";
+  s << "<text x=\"" << W / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"14\">" << SvgEscape(title) << "</text>\n";
   auto polyline = [&](const std::vector<Eigen::Vector2d>& pts, const char* color, double width) {
     if (pts.size() < 2) return;
     s << "<polyline fill=\"none\" stroke=\"" << color << "\" stroke-width=\"" << width << "\" points=\"";
