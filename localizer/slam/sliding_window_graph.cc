@@ -48,30 +48,32 @@ void SlidingWindowGraph::Clear() {
   problem_ = std::make_unique<ceres::Problem>(po);
   poses_.clear();
   landmarks_.clear();
+  pose_slab_.Clear();
+  landmark_slab_.Clear();
   map_priors_.clear();
   priors_.clear();
 }
 
 NodeId SlidingWindowGraph::AddPose(Timestamp t, const SE2& initial) {
   const NodeId id = next_node_++;
-  auto node = std::make_unique<PoseNode>();
+  PoseNode* node = pose_slab_.New();
   node->t = t;
   node->x[0] = initial.x();
   node->x[1] = initial.y();
   node->x[2] = initial.yaw();
   problem_->AddParameterBlock(node->x, 3);
-  poses_.emplace(id, std::move(node));
+  poses_.emplace(id, node);
   return id;
 }
 
 void SlidingWindowGraph::AddLandmark(LandmarkStateId id, ObservationKind kind, const Eigen::Vector2d& value) {
   RL_CHECK(!HasLandmark(id));
-  auto node = std::make_unique<LandmarkNode>();
+  LandmarkNode* node = landmark_slab_.New();
   node->kind = kind;
   node->x[0] = value.x();
   node->x[1] = value.y();
   problem_->AddParameterBlock(node->x, 2);
-  landmarks_.emplace(id, std::move(node));
+  landmarks_.emplace(id, node);
 }
 
 void SlidingWindowGraph::AddPrior(const MarginalPrior& prior) {
@@ -263,17 +265,24 @@ std::vector<LandmarkStateId> SlidingWindowGraph::MarginalizeOldPoses() {
       terms.push_back(term);
     }
     const std::optional<MarginalPrior> prior = Marginalize(terms, marginalised, Layouts());
-    // Removing the parameter blocks removes (and deletes) every factor that touches them.
-    for (ceres::ResidualBlockId id : blocks) {
+    // The factors that touch the marginalised blocks go first, in the problem's residual order:
+    // RemoveParameterBlock would remove them in the order of Ceres' per-block hash set of
+    // addresses, and each removal moves the problem's last residual into the gap, so the
+    // residual order of every later solve (and its rounding) would change from run to run.
+    for (ceres::ResidualBlockId id : all_blocks) {
+      if (!blocks.count(id)) continue;
       priors_.erase(std::remove(priors_.begin(), priors_.end(), id), priors_.end());
+      problem_->RemoveResidualBlock(id);
     }
     for (LandmarkStateId id : leaving) {
       map_priors_.erase(id);
       problem_->RemoveParameterBlock(landmarks_.at(id)->x);
+      landmark_slab_.Delete(landmarks_.at(id));
       landmarks_.erase(id);
       left.push_back(id);
     }
     problem_->RemoveParameterBlock(p.x);
+    pose_slab_.Delete(poses_.at(oldest));
     poses_.erase(oldest);
     for (auto& [id, l] : landmarks_) {
       l->observed_by.erase(std::remove(l->observed_by.begin(), l->observed_by.end(), oldest), l->observed_by.end());

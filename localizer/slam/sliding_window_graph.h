@@ -24,6 +24,7 @@
 #include "common/status.h"
 #include "common/time.h"
 #include "localizer/slam/marginalization.h"
+#include "localizer/slam/node_slab.h"
 #include "localizer/slam/slam_types.h"
 
 namespace rl::slam {
@@ -132,8 +133,11 @@ class SlidingWindowGraph {
 
   SlidingWindowOptions options_;
   std::unique_ptr<ceres::Problem> problem_;
-  std::map<NodeId, std::unique_ptr<PoseNode>> poses_;
-  std::map<LandmarkStateId, std::unique_ptr<LandmarkNode>> landmarks_;
+  // Nodes live in slabs (node_slab.h: a reproducible address order for Ceres' ordering).
+  NodeSlab<PoseNode> pose_slab_{4096};
+  NodeSlab<LandmarkNode> landmark_slab_{1 << 16};
+  std::map<NodeId, PoseNode*> poses_;
+  std::map<LandmarkStateId, LandmarkNode*> landmarks_;
   std::map<LandmarkStateId, ceres::ResidualBlockId> map_priors_;
   std::vector<ceres::ResidualBlockId> priors_;
   std::unique_ptr<ceres::LossFunction> observation_loss_, gnss_loss_, map_loss_;
