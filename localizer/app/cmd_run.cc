@@ -7,6 +7,7 @@
 // around the vehicle and the observations of the drive go back to it (run_fleet.h).
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
@@ -29,7 +30,7 @@ namespace rl::app {
 namespace {
 
 struct RunArgs {
-  std::string drive, out, map, sensors = "all", initial_pose, odometry, features;
+  std::string drive, out, map, sensors = "all", initial_pose, odometry, features, radar_line_model;
   int64_t window = 40;
   int64_t feature_threads = 0;
   double rate_hz = 20.0;
@@ -86,6 +87,9 @@ int RunRunCommand(int argc, const char* const* argv) {
   flags.AddString("features", &args.features, "radar features file (features.csv) to use instead of computing them");
   flags.AddInt("feature-threads", &args.feature_threads,
                "threads for the radar feature extraction (0: the cores, at most 2; same features for any count)");
+  flags.AddString("radar-line-model", &args.radar_line_model,
+                  "M,DEG: model error of radar line features across the line (m) and in direction (deg), added "
+                  "to the fit's sigma; the direction also gates local association (default 2,8; 0,0: the fit's sigma alone)");
   flags.AddBool("quiet", &args.quiet, "no progress output");
   flags.AddBool("map-consensus", &args.map_consensus,
                 "radar map associations must agree on one rigid correction of the window (map_consensus.h; off by default)");
@@ -134,6 +138,13 @@ int RunRunCommand(int argc, const char* const* argv) {
   options.window.max_poses = static_cast<int>(args.window);
   options.record_map_events = true;  // map_associations.csv
   options.map_consensus_enabled = args.map_consensus;
+  if (!args.radar_line_model.empty()) {
+    auto v = ParseNumberList(args.radar_line_model, "--radar-line-model", 2);
+    if (!v.ok()) return fail(v.status());
+    options.radar_line_model_sigma_m = (*v)[0];
+    options.radar_line_model_sigma_rad = (*v)[1] * M_PI / 180.0;
+    if (auto s = options.Validate(); !s.ok()) return fail(s);
+  }
   if (!args.initial_pose.empty()) {
     auto v = ParseNumberList(args.initial_pose, "--initial-pose", 3);
     if (!v.ok()) return fail(v.status());

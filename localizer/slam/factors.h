@@ -6,6 +6,8 @@
 // All functors are differentiated with ceres::AutoDiffCostFunction; tests compare them against
 // ceres::NumericDiffCostFunction. The marginal prior is linear and has a hand-written Jacobian.
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include <ceres/ceres.h>
@@ -97,31 +99,50 @@ struct PointObservationError {
 };
 
 // Line landmark observation: the observed segment's end points a, b (node frame) mapped into m
-// must lie on the line: e_k = (n(theta) . (t_i + R_i p_k) - d) / sigma. Only the distance across
-// the line is measured; the position along it is free (a wall is seen in parts).
+// must lie on the line: e_k = n(theta) . (t_i + R_i p_k) - d, weighted as the mid point's offset
+// (e_a + e_b) / 2 and the direction (e_b - e_a) / |b - a| with a sigma each. Only the distance
+// across the line is measured; the position along it is free (a wall is seen in parts).
 struct LineObservationError {
-  LineObservationError(const Eigen::Vector2d& a_in_node, const Eigen::Vector2d& b_in_node, double sigma_m)
-      : a_(a_in_node), b_(b_in_node), inv_sigma_(1.0 / sigma_m) {}
+  // sigma_offset_m: of the observed segment's mid point across the line; sigma_angle_rad: of its
+  // direction against the line's. The end-point form (both end points' distances to the line,
+  // sigma_m each) is sigma_offset = sigma_m / sqrt(2), sigma_angle = sqrt(2) sigma_m / length
+  // (EndPointSigmas): the same cost, as the residuals are an orthogonal transform of those.
+  struct Sigmas {
+    double offset_m = 0.0;
+    double angle_rad = 0.0;
+  };
+  static Sigmas EndPointSigmas(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double sigma_m) {
+    return {sigma_m / std::sqrt(2.0), std::sqrt(2.0) * sigma_m / std::max((b - a).norm(), kMinLengthM)};
+  }
+  LineObservationError(const Eigen::Vector2d& a_in_node, const Eigen::Vector2d& b_in_node, const Sigmas& sigmas)
+      : a_(a_in_node),
+        b_(b_in_node),
+        inv_length_(1.0 / std::max((b_in_node - a_in_node).norm(), kMinLengthM)),
+        inv_sigma_offset_(1.0 / sigmas.offset_m),
+        inv_sigma_angle_(1.0 / sigmas.angle_rad) {}
   template <typename T>
   bool operator()(const T* pose, const T* line, T* residual) const {
     using std::cos;
     using std::sin;
     const T c = cos(pose[2]), s = sin(pose[2]);
     const T nx = cos(line[0]), ny = sin(line[0]);
+    T e[2];
     for (int k = 0; k < 2; ++k) {
       const Eigen::Vector2d& p = k == 0 ? a_ : b_;
       const T px = pose[0] + c * p.x() - s * p.y();
       const T py = pose[1] + s * p.x() + c * p.y();
-      residual[k] = (nx * px + ny * py - line[1]) * inv_sigma_;
+      e[k] = nx * px + ny * py - line[1];  // Signed distance of the end point to the line (m).
     }
+    residual[0] = T(0.5) * (e[0] + e[1]) * inv_sigma_offset_;
+    residual[1] = (e[1] - e[0]) * inv_length_ * inv_sigma_angle_;  // sin of the angle between them.
     return true;
   }
-  static ceres::CostFunction* Create(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double sigma_m) {
-    return new ceres::AutoDiffCostFunction<LineObservationError, 2, 3, 2>(
-        new LineObservationError(a, b, sigma_m));
+  static ceres::CostFunction* Create(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Sigmas& sigmas) {
+    return new ceres::AutoDiffCostFunction<LineObservationError, 2, 3, 2>(new LineObservationError(a, b, sigmas));
   }
+  static constexpr double kMinLengthM = 1e-3;
   Eigen::Vector2d a_, b_;
-  double inv_sigma_;
+  double inv_length_, inv_sigma_offset_, inv_sigma_angle_;
 };
 
 // Map prior for a point landmark, paper Eq. (2): e^map = x^l - m_i, Omega = I / sigma^2 where

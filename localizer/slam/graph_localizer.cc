@@ -46,6 +46,11 @@ Status GraphLocalizerOptions::Validate() const {
         "graph localizer: counts must be >= 1 (init_gnss_min_fixes >= 2, divergence_consecutive_with_map_support >= "
         "divergence_consecutive)");
   }
+  if (!(radar_line_model_sigma_m >= 0.0 && radar_line_model_sigma_m < 10.0) ||
+      !(radar_line_model_sigma_rad >= 0.0 && radar_line_model_sigma_rad < 0.5)) {
+    return InvalidArgumentError(
+        "graph localizer: radar_line_model_sigma_m must be in [0, 10) m and radar_line_model_sigma_rad in [0, 0.5) rad");
+  }
   if (local_gate_floor_m < 0 || local_gate_drift_mps < 0) {
     return InvalidArgumentError("graph localizer: local_gate_floor_m and local_gate_drift_mps must be >= 0");
   }

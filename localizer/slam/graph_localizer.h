@@ -11,6 +11,7 @@
 // works. Output: the pose of the vehicle frame in m with its covariance, and the landmark
 // states (SLAM-enriched map: associated to map landmarks, or new). Pure: no I/O, no clocks.
 
+#include <cmath>
 #include <deque>
 #include <limits>
 #include <map>
@@ -51,6 +52,20 @@ struct GraphLocalizerOptions {
   // a camera point gets range sigma camera_sigma_m + camera_sigma_per_m * range and this
   // bearing sigma (an ellipse along the line of sight) instead of a circle.
   double camera_bearing_sigma_rad = 0.02;
+  // Model error of radar line features (paper Sec. III-C step 5), added in quadrature to the
+  // fit's own sigma, which only says how well the 400 ms window's points lie on their line: the
+  // same wall or road edge seen from two windows differs by ~0.5 m across and ~1.6 deg in
+  // direction (median), 10-20x the fit's claim; a road edge in a turn is an arc whose chords
+  // differ by more and are merged into one infinite line; and about half of the line features
+  // lie on no mapped linear structure (line precision 0.37-0.47, localizer/radar/README.md).
+  // Across the line (the segment's mid point): radar_line_model_sigma_m; in direction:
+  // radar_line_model_sigma_rad; both in the factor (LineObservationError) and, across the
+  // line, in the local association gate; the map association keeps the fit's sigma (a
+  // container 2 m in front of a wall is not that wall). 2 m and 8 deg: the best of 0.5-3 m and
+  // 3-10 deg on the RadarScenes drives and simulated city drives 101-105
+  // (localizer/slam/README.md, "Radar line model error"); 0 and 0: the fit's sigma alone.
+  double radar_line_model_sigma_m = 2.0;
+  double radar_line_model_sigma_rad = 8.0 * M_PI / 180.0;
   // Added (in quadrature) to the map's own sigma: a sensor sees a trunk's surface, a wall's
   // plaster, not the surveyed reference point.
   double map_model_sigma_m = 0.10;

@@ -32,6 +32,8 @@ struct PreparedObservation {
   double sigma_m = 0.0;      // The sensor's.
   Eigen::Matrix2d covariance_in_node = Eigen::Matrix2d::Zero();  // Points: sigma_m^2 I, or the camera ellipse.
   double gate_var_m2 = 0.0;  // Sensor + pose position + range x yaw, for gating.
+  // Lines: the factor's sigmas (offset across the line, direction).
+  LineObservationError::Sigmas line_sigmas;
 };
 
 }  // namespace
@@ -69,6 +71,19 @@ void GraphLocalizer::AttachObservations(NodeId node, const SE2& T_map_node, cons
       }
       const double range = std::max(p.a_node.norm(), p.b_node.norm());
       p.gate_var_m2 = p.sigma_m * p.sigma_m + pose_var + range * range * yaw_var;
+      if (o.kind == ObservationKind::kLine) {
+        p.line_sigmas = LineObservationError::EndPointSigmas(p.a_node, p.b_node, p.sigma_m);
+        if (batch.source == MeasurementSource::kRadar) {
+          // Radar line model error (paper Sec. III-C step 5 features; see the options): in the
+          // factor and in the local association gate (a line state and a new observation of its
+          // structure differ by the model error). The map association keeps the fit's sigma:
+          // which mapped structure a line state is (a container 2 m in front of a wall) is told
+          // by where its points lie.
+          p.line_sigmas.offset_m = std::hypot(p.line_sigmas.offset_m, options_.radar_line_model_sigma_m);
+          p.line_sigmas.angle_rad = std::hypot(p.line_sigmas.angle_rad, options_.radar_line_model_sigma_rad);
+          p.gate_var_m2 += options_.radar_line_model_sigma_m * options_.radar_line_model_sigma_m;
+        }
+      }
       prepared.push_back(p);
     }
   }
@@ -78,7 +93,7 @@ void GraphLocalizer::AttachObservations(NodeId node, const SE2& T_map_node, cons
     if (s.kind == ObservationKind::kPoint) {
       graph_.AddPointObservation(node, s.id, p.a_node, p.covariance_in_node);
     } else {
-      graph_.AddLineObservation(node, s.id, p.a_node, p.b_node, p.sigma_m);
+      graph_.AddLineObservation(node, s.id, p.a_node, p.b_node, p.line_sigmas);
       const Eigen::Vector2d dir = LineDirection(s.value.x());
       s.extent_min_m = std::min({s.extent_min_m, dir.dot(p.a_map), dir.dot(p.b_map)});
       s.extent_max_m = std::max({s.extent_max_m, dir.dot(p.a_map), dir.dot(p.b_map)});
@@ -199,7 +214,7 @@ void GraphLocalizer::AttachObservations(NodeId node, const SE2& T_map_node, cons
           if (kind == ObservationKind::kPoint) {
             graph_.AddPointObservation(node, id, p.a_node, p.covariance_in_node);
           } else {
-            graph_.AddLineObservation(node, id, p.a_node, p.b_node, p.sigma_m);
+            graph_.AddLineObservation(node, id, p.a_node, p.b_node, p.line_sigmas);
           }
           ++s.num_observations;
           info_sum_[id] += 1.0 / (p.sigma_m * p.sigma_m);

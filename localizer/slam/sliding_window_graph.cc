@@ -130,10 +130,10 @@ void SlidingWindowGraph::AddPointObservation(NodeId node, LandmarkStateId id, co
 }
 
 void SlidingWindowGraph::AddLineObservation(NodeId node, LandmarkStateId id, const Eigen::Vector2d& a,
-                                            const Eigen::Vector2d& b, double sigma_m) {
+                                            const Eigen::Vector2d& b, const LineObservationError::Sigmas& sigmas) {
   LandmarkNode& l = *landmarks_.at(id);
   RL_CHECK(l.kind == ObservationKind::kLine);
-  problem_->AddResidualBlock(LineObservationError::Create(a, b, sigma_m), observation_loss_.get(),
+  problem_->AddResidualBlock(LineObservationError::Create(a, b, sigmas), observation_loss_.get(),
                              poses_.at(node)->x, l.x);
   l.observed_by.push_back(node);
 }

@@ -23,6 +23,7 @@
 #include "common/segment.h"
 #include "common/status.h"
 #include "common/time.h"
+#include "localizer/slam/factors.h"
 #include "localizer/slam/marginalization.h"
 #include "localizer/slam/node_slab.h"
 #include "localizer/slam/slam_types.h"
@@ -88,7 +89,7 @@ class SlidingWindowGraph {
   void AddPointObservation(NodeId node, LandmarkStateId id, const Eigen::Vector2d& z_in_node,
                            const Eigen::Matrix2d& covariance);
   void AddLineObservation(NodeId node, LandmarkStateId id, const Eigen::Vector2d& a_in_node,
-                          const Eigen::Vector2d& b_in_node, double sigma_m);
+                          const Eigen::Vector2d& b_in_node, const LineObservationError::Sigmas& sigmas);
   // Map prior F^map (Eq. 2) of a landmark; replaces an earlier one. Point: segment.a == segment.b.
   void SetMapPrior(LandmarkStateId id, const Segment2& map_geometry, double sigma_m);
   void RemoveMapPrior(LandmarkStateId id);

@@ -77,9 +77,25 @@ TEST_P(FactorJacobianTest, PointObservationMatchesNumericDiff) {
 
 TEST_P(FactorJacobianTest, LineObservationMatchesNumericDiff) {
   const Eigen::Vector2d a(U(-30, 30), U(-30, 30)), b(U(-30, 30), U(-30, 30));
-  std::unique_ptr<ceres::CostFunction> ad(LineObservationError::Create(a, b, 0.2));
-  ceres::NumericDiffCostFunction<LineObservationError, ceres::CENTRAL, 2, 3, 2> nd(new LineObservationError(a, b, 0.2));
-  ExpectSameDerivatives(*ad, nd, {Pose(), Line()}, 1e-5);
+  const LineObservationError::Sigmas sigmas{0.2, 0.03};
+  std::unique_ptr<ceres::CostFunction> ad(LineObservationError::Create(a, b, sigmas));
+  ceres::NumericDiffCostFunction<LineObservationError, ceres::CENTRAL, 2, 3, 2> nd(
+      new LineObservationError(a, b, sigmas));
+  ExpectSameDerivatives(*ad, nd, {Pose(), Line()}, 1e-4);
+}
+
+// The offset/angle form with EndPointSigmas is the end-point form: the same squared norm.
+TEST_P(FactorJacobianTest, LineObservationEndPointSigmasEqualEndPointDistances) {
+  const Eigen::Vector2d a(U(-30, 30), U(-30, 30)), b(U(-30, 30), U(-30, 30));
+  const double sigma = 0.2;
+  const LineObservationError f(a, b, LineObservationError::EndPointSigmas(a, b, sigma));
+  const std::vector<double> pose = Pose(), line = Line();
+  double r[2];
+  ASSERT_TRUE(f(pose.data(), line.data(), r));
+  const SE2 T(pose[0], pose[1], pose[2]);
+  const Eigen::Vector2d n(std::cos(line[0]), std::sin(line[0]));
+  const double ea = n.dot(T * a) - line[1], eb = n.dot(T * b) - line[1];
+  EXPECT_NEAR(r[0] * r[0] + r[1] * r[1], (ea * ea + eb * eb) / (sigma * sigma), 1e-9 * (1.0 + ea * ea + eb * eb));
 }
 
 TEST_P(FactorJacobianTest, MapPriorsMatchNumericDiff) {
