@@ -205,4 +205,13 @@ SceneRunResult RunScene(const SlamScene& scene, slam::GraphLocalizer* localizer,
   return result;
 }
 
+slam::TwistSample StandingStillTwist(Timestamp t) {
+  slam::TwistSample w;
+  w.t = t;
+  w.source = slam::MeasurementSource::kWheel;
+  w.vx_mps = 0.0;
+  w.yaw_rate_radps = 0.0;
+  return w;
+}
+
 }  // namespace rl::testing

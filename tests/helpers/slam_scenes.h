@@ -56,6 +56,9 @@ struct SlamScene {
 
 SlamScene MakeStadiumScene(const SlamSceneOptions& options);
 
+// A wheel sample of a vehicle standing still (zero speed and yaw rate) at t.
+slam::TwistSample StandingStillTwist(Timestamp t);
+
 // The truth interpolated at t.
 SE2 TruthAt(const SlamScene& scene, Timestamp t);
 

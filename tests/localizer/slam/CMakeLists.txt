@@ -6,5 +6,5 @@ rl_add_test(slam_motion_test SOURCES motion_integrator_test.cc rigid_alignment_t
 rl_add_test(slam_localizer_test SOURCES graph_localizer_test.cc wrong_association_test.cc
             LIBS rl_slam rl_slam_test_scenes rl_test_helpers)
 rl_add_test(slam_mrclam_test SOURCES mrclam_test.cc LIBS rl_slam rl_io rl_test_helpers)
-rl_add_test(slam_radar_line_model_test SOURCES radar_line_model_test.cc LIBS rl_slam)
+rl_add_test(slam_radar_line_model_test SOURCES radar_line_model_test.cc LIBS rl_slam rl_slam_test_scenes)
 rl_add_test(slam_reproducibility_test SOURCES reproducibility_test.cc LIBS rl_slam rl_slam_test_scenes rl_test_helpers)

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "localizer/slam/graph_localizer.h"
+#include "tests/helpers/slam_scenes.h"
 
 namespace rl::slam {
 namespace {
@@ -28,12 +29,7 @@ std::unique_ptr<GraphLocalizer> RunStatic(const std::vector<Observation>& extra,
   loc->SetMap(scene.map);
   for (int i = 0; i <= 30; ++i) {
     const Timestamp t(0.1 * i);
-    TwistSample w;
-    w.t = t;
-    w.source = MeasurementSource::kWheel;
-    w.vx_mps = 0.0;
-    w.yaw_rate_radps = 0.0;
-    loc->AddTwist(w);
+    loc->AddTwist(testing::StandingStillTwist(t));
     ObservationBatch b;
     b.t = t;
     b.source = MeasurementSource::kRadar;
