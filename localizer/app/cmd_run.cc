@@ -89,7 +89,8 @@ int RunRunCommand(int argc, const char* const* argv) {
                "threads for the radar feature extraction (0: the cores, at most 2; same features for any count)");
   flags.AddString("radar-line-model", &args.radar_line_model,
                   "M,DEG: model error of radar line features across the line (m) and in direction (deg), added "
-                  "to the fit's sigma; the direction also gates local association (default 2,8; 0,0: the fit's sigma alone)");
+                  "to the fit's sigma in the line factor; the offset also widens the local association gate (default 2,8; "
+                  "0,0: the fit's sigma alone)");
   flags.AddBool("quiet", &args.quiet, "no progress output");
   flags.AddBool("map-consensus", &args.map_consensus,
                 "radar map associations must agree on one rigid correction of the window (map_consensus.h; off by default)");
@@ -141,9 +142,11 @@ int RunRunCommand(int argc, const char* const* argv) {
   if (!args.radar_line_model.empty()) {
     auto v = ParseNumberList(args.radar_line_model, "--radar-line-model", 2);
     if (!v.ok()) return fail(v.status());
+    if (!((*v)[0] >= 0.0 && (*v)[0] < 10.0 && (*v)[1] >= 0.0 && (*v)[1] < 28.0)) {
+      return fail(InvalidArgumentError("--radar-line-model: M must be in [0, 10) m and DEG in [0, 28) deg"));
+    }
     options.radar_line_model_sigma_m = (*v)[0];
     options.radar_line_model_sigma_rad = (*v)[1] * M_PI / 180.0;
-    if (auto s = options.Validate(); !s.ok()) return fail(s);
   }
   if (!args.initial_pose.empty()) {
     auto v = ParseNumberList(args.initial_pose, "--initial-pose", 3);
