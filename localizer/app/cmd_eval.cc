@@ -12,9 +12,7 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <sstream>
 #include <string>
 
 #include "common/flags.h"
@@ -27,6 +25,7 @@
 #include "localizer/app/trajectory_drift.h"
 #include "localizer/eval/localization_eval.h"
 #include "localizer/eval/localization_eval_plot.h"
+#include "localizer/io/drive_info_io.h"
 #include "localizer/io/drive_log.h"
 
 namespace rl::app {
@@ -105,11 +104,9 @@ std::vector<Eigen::Vector2d> Positions(const std::vector<TimedPose>& path) {
 
 // run_summary.json's initialised_by ("" when there is none): "identity" = in the first pose's frame.
 std::string InitialisedBy(const std::string& run) {
-  std::ifstream f(run + "/run_summary.json");
-  if (!f) return "";
-  std::stringstream ss;
-  ss << f.rdbuf();
-  auto v = json::Parse(ss.str());
+  const StatusOr<std::string> text = io::ReadTextFile(run + "/run_summary.json");
+  if (!text.ok()) return "";
+  auto v = json::Parse(*text);
   if (!v.ok() || !v->is_object()) return "";
   const json::Value* loc = v->Find("localizer");
   const json::Value* by = loc && loc->is_object() ? loc->Find("initialised_by") : nullptr;

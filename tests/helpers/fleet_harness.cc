@@ -139,4 +139,31 @@ httplib::Result PostBatch(httplib::Client* client, const std::string& body,
   return client->Post("/api/v1/observations", headers, body, "application/x-protobuf");
 }
 
+void MergeFixture::MakeMap(const std::vector<mapdb::Landmark>& landmarks) {
+  StatusOr<FleetMap> map = MakeFleetMap(landmarks);
+  ASSERT_TRUE(map.ok()) << map.status().ToString();
+  map_ = std::move(*map);
+  review_ = std::make_unique<mapdb::ReviewStore>(*map_.store, *map_.fleet);
+}
+
+void MergeFixture::Ingest(const proto::v1::ObservationBatch& b) {
+  const StatusOr<mapdb::IngestResult> r = map_.fleet->Ingest(b, "car", kMergeTimeUnixS);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+}
+
+mapdb::MergeReport MergeFixture::Merge() {
+  const StatusOr<mapdb::MergeReport> r = mapdb::RunMerge(*map_.store, *map_.fleet, *review_, options_, kMergeTimeUnixS);
+  EXPECT_TRUE(r.ok()) << r.status().ToString();
+  return r.ok() ? *r : mapdb::MergeReport{};
+}
+
+std::vector<proto::v1::Change> MergeFixture::Changes(proto::v1::ChangeStatus status) {
+  mapdb::ChangeFilter f;
+  f.status = status;
+  const StatusOr<proto::v1::ChangeList> list = review_->List(f);
+  EXPECT_TRUE(list.ok()) << list.status().ToString();
+  return list.ok() ? std::vector<proto::v1::Change>(list->changes().begin(), list->changes().end())
+                   : std::vector<proto::v1::Change>{};
+}
+
 }  // namespace rl::testing

@@ -8,10 +8,13 @@
 #include <thread>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "common/status.h"
 #include "mapdb/map_store.h"
 #include "mapdb/merge.h"
 #include "mapdb/observation_store.h"
+#include "mapdb/review_store.h"
 #include "proto/observation.pb.h"
 #include "server/handlers/review_service.h"
 #include "server/http_server.h"
@@ -37,6 +40,26 @@ struct FleetMap {
   std::vector<LandmarkId> ids;  // Of the landmarks given to MakeFleetMap, in order.
 };
 StatusOr<FleetMap> MakeFleetMap(const std::vector<mapdb::Landmark>& landmarks);
+
+// The parts of a merge test (mapdb/merge.h): a fleet map, its review store and the merge
+// options, with the steps the tests repeat. Batches are received and merged at kMergeTimeUnixS.
+class MergeFixture : public ::testing::Test {
+ protected:
+  static constexpr double kMergeTimeUnixS = 1.7e9;
+  // Creates map_ and review_ over `landmarks`; fails the test on error.
+  void MakeMap(const std::vector<mapdb::Landmark>& landmarks);
+  // Ingests b as vehicle "car"; fails the test on error.
+  void Ingest(const proto::v1::ObservationBatch& b);
+  // One merge pass; on error a failure and an empty report.
+  mapdb::MergeReport Merge();
+  // The changes in `status`, as the review store lists them.
+  std::vector<proto::v1::Change> Changes(proto::v1::ChangeStatus status);
+  std::vector<proto::v1::Change> Pending() { return Changes(proto::v1::CHANGE_STATUS_PENDING); }
+
+  FleetMap map_;
+  std::unique_ptr<mapdb::ReviewStore> review_;
+  mapdb::MergeOptions options_;
+};
 
 // A batch header: times are 1.7e9 + offset_s.
 proto::v1::ObservationBatch MakeBatch(const std::string& batch_id, const std::string& drive_id,

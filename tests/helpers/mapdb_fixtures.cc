@@ -1,10 +1,38 @@
 #include "tests/helpers/mapdb_fixtures.h"
 
+#include <algorithm>
+#include <string_view>
+
 #include <gtest/gtest.h>
 
 #include "tests/helpers/test_paths.h"
 
 namespace rl::testing {
+namespace {
+
+uint64_t Fnv1a(std::string_view s) {
+  uint64_t h = 0xcbf29ce484222325ull;
+  for (const char c : s) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+}  // namespace
+
+ImportDigest DigestImport(const mapdb::ImportReport& report, const std::string& db_path) {
+  ImportDigest d;
+  std::string skipped;
+  for (const mapdb::SkippedFeature& s : report.skipped) skipped += s.source_id + "\t" + s.reason + "\n";
+  d.skipped = report.skipped.size();
+  d.skipped_fnv1a = Fnv1a(skipped);
+  const std::string rows =
+      CommandOutput("sqlite3 '" + db_path + "' 'select source_id, content_hash from landmarks order by source_id'");
+  d.rows = std::count(rows.begin(), rows.end(), '\n');
+  d.rows_fnv1a = Fnv1a(rows);
+  return d;
+}
 
 mapdb::Landmark MakePoint(const std::string& source_id, LandmarkClass c, double lat_deg,
                           double lon_deg) {

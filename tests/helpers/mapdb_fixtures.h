@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "mapdb/import.h"
 #include "mapdb/landmark.h"
 #include "mapdb/map_store.h"
 
@@ -25,6 +26,17 @@ mapdb::Landmark MakeLine(const std::string& source_id, LandmarkClass c,
 // A fresh SQLite map store in a temporary folder (file "map.sqlite"); aborts the test on error.
 std::unique_ptr<mapdb::MapStore> MakeTempStore(std::string* path = nullptr,
                                                const mapdb::MapStoreOptions& options = {});
+
+// An import pinned as digests (FNV-1a 64): the report's skipped list ("source_id\treason\n"
+// lines in its order) and the store file's (source id, content hash) rows as sqlite3 prints
+// them, ordered by source id. The store at db_path must be closed.
+struct ImportDigest {
+  size_t skipped = 0;
+  uint64_t skipped_fnv1a = 0;
+  int64_t rows = 0;
+  uint64_t rows_fnv1a = 0;
+};
+ImportDigest DigestImport(const mapdb::ImportReport& report, const std::string& db_path);
 
 // Random edit batches over a small area (a few tiles): adds, moves across tile borders,
 // property edits, walls crossing borders, retirements, re-activations, and no-op upserts.

@@ -260,15 +260,6 @@ TEST(GeoJsonStream, DriveLogFileIsImportedInOnePassWithProgress) {
   EXPECT_EQ(again.last_revision, Revision(0));
 }
 
-uint64_t Fnv1a(std::string_view s) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  for (const char c : s) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 0x100000001b3ull;
-  }
-  return h;
-}
-
 // The streamed OSM import of the Hamburg extract gives what the whole-document importer gave
 // (commit b6b825c, before the streaming reader): per-class counts, the skipped list in its
 // order, and every stored (source id, content hash), as digests of sqlite3's output of the file.
@@ -292,15 +283,12 @@ TEST(GeoJsonStream, HamburgImportIsTheSameAsTheWholeDocumentImporter) {
   for (LandmarkClass c : AllLandmarkClasses()) {
     EXPECT_EQ(r.per_class[static_cast<int>(c)], expected[static_cast<int>(c)]) << LandmarkClassName(c);
   }
-  std::string skipped;
-  for (const SkippedFeature& s : r.skipped) skipped += s.source_id + "\t" + s.reason + "\n";
-  EXPECT_EQ(r.skipped.size(), 2528u);
-  EXPECT_EQ(Fnv1a(skipped), 0x9314484aacf9a53aull);
   store.reset();
-  const std::string hashes = testing::CommandOutput(
-      "sqlite3 '" + db + "' 'select source_id, content_hash from landmarks order by source_id'");
-  EXPECT_EQ(std::count(hashes.begin(), hashes.end(), '\n'), 16068);
-  EXPECT_EQ(Fnv1a(hashes), 0x18be59feddae7ed0ull);
+  const testing::ImportDigest d = testing::DigestImport(r, db);
+  EXPECT_EQ(d.skipped, 2528u);
+  EXPECT_EQ(d.skipped_fnv1a, 0x9314484aacf9a53aull);
+  EXPECT_EQ(d.rows, 16068);
+  EXPECT_EQ(d.rows_fnv1a, 0x18be59feddae7ed0ull);
 }
 
 }  // namespace

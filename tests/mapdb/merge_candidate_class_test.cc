@@ -113,7 +113,7 @@ TEST(ModelErrorOptions, PerClassValuesAndUniform) {
 
 // A map with a pole, a tree and an L-shaped building wall whose corner vertex has no corner
 // landmark; poles and trees around for the class context.
-class MergeCandidateClassTest : public ::testing::Test {
+class MergeCandidateClassTest : public testing::MergeFixture {
  public:
   // 1-sigma (east) of pole 0 after a refinement from two drives of ten records each.
   double SigmaAfterCorrelatedDrives() {
@@ -170,40 +170,13 @@ class MergeCandidateClassTest : public ::testing::Test {
                                           {Offset(kCentre, 0.0, 40.0), Offset(kCentre, 20.0, 40.0),
                                            Offset(kCentre, 20.0, 60.0)}));
     for (Landmark& l : landmarks) l.covariance_en_m2 = IsotropicCovariance(0.3);
-    StatusOr<testing::FleetMap> map = testing::MakeFleetMap(landmarks);
-    ASSERT_TRUE(map.ok()) << map.status().ToString();
-    map_ = std::move(*map);
-    review_ = std::make_unique<ReviewStore>(*map_.store, *map_.fleet);
-  }
-
-  void Ingest(const proto::v1::ObservationBatch& b) {
-    const StatusOr<IngestResult> r = map_.fleet->Ingest(b, "car", kT0);
-    ASSERT_TRUE(r.ok()) << r.status().ToString();
-  }
-
-  MergeReport Merge() {
-    const StatusOr<MergeReport> r = RunMerge(*map_.store, *map_.fleet, *review_, options_, kT0);
-    EXPECT_TRUE(r.ok()) << r.status().ToString();
-    return r.ok() ? *r : MergeReport{};
-  }
-
-  std::vector<proto::v1::Change> Pending() {
-    ChangeFilter f;
-    f.status = proto::v1::CHANGE_STATUS_PENDING;
-    const StatusOr<proto::v1::ChangeList> list = review_->List(f);
-    EXPECT_TRUE(list.ok()) << list.status().ToString();
-    return list.ok() ? std::vector<proto::v1::Change>(list->changes().begin(), list->changes().end())
-                     : std::vector<proto::v1::Change>{};
+    MakeMap(landmarks);
   }
 
   proto::v1::ObservationBatch Drive(int d) {
     return MakeBatch("b" + std::to_string(d), "drive-" + std::to_string(d), "car-" + std::to_string(d),
                      3600.0 * d);
   }
-
-  testing::FleetMap map_;
-  std::unique_ptr<ReviewStore> review_;
-  MergeOptions options_;
 };
 
 TEST_F(MergeCandidateClassTest, RadarPointsNextToAMappedPoleAreThatPole) {

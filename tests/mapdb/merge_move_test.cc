@@ -22,7 +22,7 @@ using testing::Offset;
 constexpr double kT0 = 1.7e9;
 const LatLon kCentre{53.5760, 9.9558};
 
-class MergeMoveTest : public ::testing::Test {
+class MergeMoveTest : public testing::MergeFixture {
  protected:
   void SetUp() override {
     std::vector<Landmark> landmarks;
@@ -32,10 +32,7 @@ class MergeMoveTest : public ::testing::Test {
                                              p.lat_deg, p.lon_deg));
       landmarks.back().covariance_en_m2 = IsotropicCovariance(0.15);
     }
-    StatusOr<testing::FleetMap> map = testing::MakeFleetMap(landmarks);
-    ASSERT_TRUE(map.ok()) << map.status().ToString();
-    map_ = std::move(*map);
-    review_ = std::make_unique<ReviewStore>(*map_.store, *map_.fleet);
+    MakeMap(landmarks);
   }
 
   // Three drives: candidates 2 m east of tree i; with `missed`, negative evidence at tree i.
@@ -47,24 +44,11 @@ class MergeMoveTest : public ::testing::Test {
       AddCandidate(&b, "c" + std::to_string(i), proto::v1::LANDMARK_CLASS_TREE,
                    Offset(moved_to, 0.03 * d, -0.02 * d), 0.1, kT0 + 3600.0 * d);
       if (missed) AddNegative(&b, map_.ids[i], 4.0, kT0 + 3600.0 * d + 1.0);
-      const StatusOr<IngestResult> r = map_.fleet->Ingest(b, "car", kT0);
-      ASSERT_TRUE(r.ok()) << r.status().ToString();
+      Ingest(b);
+      ASSERT_FALSE(HasFatalFailure());
       ASSERT_TRUE(RunMerge(*map_.store, *map_.fleet, *review_, options_, kT0).ok());
     }
   }
-
-  std::vector<proto::v1::Change> Pending() {
-    ChangeFilter f;
-    f.status = proto::v1::CHANGE_STATUS_PENDING;
-    const StatusOr<proto::v1::ChangeList> list = review_->List(f);
-    EXPECT_TRUE(list.ok());
-    return list.ok() ? std::vector<proto::v1::Change>(list->changes().begin(), list->changes().end())
-                     : std::vector<proto::v1::Change>{};
-  }
-
-  testing::FleetMap map_;
-  std::unique_ptr<ReviewStore> review_;
-  MergeOptions options_;
 };
 
 TEST_F(MergeMoveTest, CandidatesNextToAMissedLandmarkMoveIt) {

@@ -124,7 +124,7 @@ TEST(MergeMath, ClustersSplitByDistance) {
 
 // ---- The engine over a real map ----
 
-class MergeEngineTest : public ::testing::Test {
+class MergeEngineTest : public testing::MergeFixture {
  protected:
   void SetUp() override {
     std::vector<Landmark> landmarks;
@@ -134,10 +134,7 @@ class MergeEngineTest : public ::testing::Test {
                                              p.lat_deg, p.lon_deg));
       landmarks.back().covariance_en_m2 = IsotropicCovariance(0.3);
     }
-    StatusOr<testing::FleetMap> map = testing::MakeFleetMap(landmarks);
-    ASSERT_TRUE(map.ok()) << map.status().ToString();
-    map_ = std::move(*map);
-    review_ = std::make_unique<ReviewStore>(*map_.store, *map_.fleet);
+    MakeMap(landmarks);
   }
 
   LatLon PositionOf(int i) const { return Offset(kCentre, 20.0 * i, 0.0); }
@@ -157,30 +154,6 @@ class MergeEngineTest : public ::testing::Test {
       Ingest(b);
     }
   }
-
-  void Ingest(const proto::v1::ObservationBatch& b) {
-    const StatusOr<IngestResult> r = map_.fleet->Ingest(b, "car", kT0);
-    ASSERT_TRUE(r.ok()) << r.status().ToString();
-  }
-
-  MergeReport Merge() {
-    const StatusOr<MergeReport> r = RunMerge(*map_.store, *map_.fleet, *review_, options_, kT0);
-    EXPECT_TRUE(r.ok()) << r.status().ToString();
-    return r.ok() ? *r : MergeReport{};
-  }
-
-  std::vector<proto::v1::Change> Changes(proto::v1::ChangeStatus status) {
-    ChangeFilter f;
-    f.status = status;
-    const StatusOr<proto::v1::ChangeList> list = review_->List(f);
-    EXPECT_TRUE(list.ok()) << list.status().ToString();
-    return list.ok() ? std::vector<proto::v1::Change>(list->changes().begin(), list->changes().end())
-                     : std::vector<proto::v1::Change>{};
-  }
-
-  testing::FleetMap map_;
-  std::unique_ptr<ReviewStore> review_;
-  MergeOptions options_;
 };
 
 TEST_F(MergeEngineTest, CandidatesFromThreeDrivesBecomeOneAddition) {

@@ -267,15 +267,6 @@ TEST(OsmXmlImport, ReportsProgressOfBothPasses) {
   EXPECT_EQ(calls.back().features_read, 5);  // 3 nodes, 1 way, 1 relation.
 }
 
-uint64_t Fnv1a(std::string_view s) {
-  uint64_t h = 0xcbf29ce484222325ull;
-  for (const char c : s) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 0x100000001b3ull;
-  }
-  return h;
-}
-
 // The streamed import of the Lanelet2 example gives what the whole-document importer gave
 // (commit 9c077da, before the streaming reader): per-class counts, the skipped list in its
 // order, and every stored (source id, content hash), as digests of sqlite3's output.
@@ -292,15 +283,12 @@ TEST(OsmXmlImport, Lanelet2ExampleIsTheSameAsTheWholeDocumentImporter) {
   for (LandmarkClass c : AllLandmarkClasses()) {
     EXPECT_EQ(r.per_class[static_cast<int>(c)], expected[static_cast<int>(c)]) << LandmarkClassName(c);
   }
-  std::string skipped;
-  for (const SkippedFeature& s : r.skipped) skipped += s.source_id + "\t" + s.reason + "\n";
-  EXPECT_EQ(r.skipped.size(), 1186u);
-  EXPECT_EQ(Fnv1a(skipped), 0xddf85b322bd6e46eull);
   store.reset();
-  const std::string hashes = testing::CommandOutput(
-      "sqlite3 '" + db + "' 'select source_id, content_hash from landmarks order by source_id'");
-  EXPECT_EQ(std::count(hashes.begin(), hashes.end(), '\n'), 584);
-  EXPECT_EQ(Fnv1a(hashes), 0xe0e00b7d6ffa0fa9ull);
+  const testing::ImportDigest d = testing::DigestImport(r, db);
+  EXPECT_EQ(d.skipped, 1186u);
+  EXPECT_EQ(d.skipped_fnv1a, 0xddf85b322bd6e46eull);
+  EXPECT_EQ(d.rows, 584);
+  EXPECT_EQ(d.rows_fnv1a, 0xe0e00b7d6ffa0fa9ull);
 }
 
 }  // namespace
