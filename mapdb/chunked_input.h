@@ -1,6 +1,6 @@
+#pragma once
+
 // A document read in chunks: the one input of the streamed GeoJSON and XML readers.
-#ifndef RL_MAPDB_CHUNKED_INPUT_H_
-#define RL_MAPDB_CHUNKED_INPUT_H_
 
 #include <cstddef>
 #include <cstdint>
@@ -46,5 +46,3 @@ class ChunkedSource {
 };
 
 }  // namespace rl::mapdb
-
-#endif  // RL_MAPDB_CHUNKED_INPUT_H_

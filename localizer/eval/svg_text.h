@@ -1,6 +1,6 @@
+#pragma once
+
 // Text inside the SVG plots of the evaluations.
-#ifndef RL_LOCALIZER_EVAL_SVG_TEXT_H_
-#define RL_LOCALIZER_EVAL_SVG_TEXT_H_
 
 #include <string>
 
@@ -20,5 +20,3 @@ inline std::string SvgEscape(const std::string& s) {
 }
 
 }  // namespace rl::eval
-
-#endif  // RL_LOCALIZER_EVAL_SVG_TEXT_H_

@@ -1,6 +1,6 @@
+#pragma once
+
 // Graph nodes at addresses that follow the graph's own sequence of additions and removals.
-#ifndef RL_LOCALIZER_SLAM_NODE_SLAB_H_
-#define RL_LOCALIZER_SLAM_NODE_SLAB_H_
 
 #include <algorithm>
 #include <cstddef>
@@ -61,5 +61,3 @@ class NodeSlab {
 };
 
 }  // namespace rl::slam
-
-#endif  // RL_LOCALIZER_SLAM_NODE_SLAB_H_
