@@ -30,7 +30,7 @@ namespace rl::app {
 namespace {
 
 struct RunArgs {
-  std::string drive, out, map, sensors = "all", initial_pose, odometry, features, radar_line_model;
+  std::string drive, out, map, sensors = "all", initial_pose, odometry, features, radar_line_model, radar_bias;
   int64_t window = 40;
   int64_t feature_threads = 0;
   double rate_hz = 20.0;
@@ -91,6 +91,10 @@ int RunRunCommand(int argc, const char* const* argv) {
                   "M,DEG: model error of radar line features across the line (m) and in direction (deg), added "
                   "to the fit's sigma in the line factor; the offset also widens the local association gate (default 2,8; "
                   "0,0: the fit's sigma alone)");
+  flags.AddString("radar-bias", &args.radar_bias,
+                  "K,DELTA: 1-sigma priors of the radar odometry's systematic errors, estimated as a state of the graph "
+                  "from the landmarks (what self-calibration cannot see): yaw rate k vx (K in deg/s per m/s) and side "
+                  "velocity delta vx (DELTA in deg) (default 0,0: not estimated; e.g. 0.573,1)");
   flags.AddBool("quiet", &args.quiet, "no progress output");
   flags.AddBool("map-consensus", &args.map_consensus,
                 "radar map associations must agree on one rigid correction of the window (map_consensus.h; off by default)");
@@ -147,6 +151,16 @@ int RunRunCommand(int argc, const char* const* argv) {
     }
     options.radar_line_model_sigma_m = (*v)[0];
     options.radar_line_model_sigma_rad = (*v)[1] * M_PI / 180.0;
+  }
+  if (!args.radar_bias.empty()) {
+    auto v = ParseNumberList(args.radar_bias, "--radar-bias", 2);
+    if (!v.ok()) return fail(v.status());
+    if (!((*v)[0] >= 0.0 && (*v)[0] <= 5.0 && (*v)[1] >= 0.0 && (*v)[1] <= 10.0) || (((*v)[0] == 0.0) != ((*v)[1] == 0.0))) {
+      return fail(InvalidArgumentError(
+          "--radar-bias: K must be in [0, 5] deg/s per m/s and DELTA in [0, 10] deg, both 0 or both positive"));
+    }
+    options.radar_yaw_rate_bias_sigma_rad_per_m = (*v)[0] * M_PI / 180.0;
+    options.radar_side_bias_sigma_rad = (*v)[1] * M_PI / 180.0;
   }
   if (!args.initial_pose.empty()) {
     auto v = ParseNumberList(args.initial_pose, "--initial-pose", 3);

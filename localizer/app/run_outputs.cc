@@ -121,6 +121,8 @@ json::Value SummaryToJson(const slam::GraphLocalizerSummary& s) {
   v["map_associations"] = s.map_associations;
   v["map_ambiguous"] = s.map_ambiguous;
   v["map_rejected_inconsistent"] = s.map_rejected_inconsistent;
+  if (s.radar_yaw_rate_bias_rad_per_m) v["radar_yaw_rate_bias_rad_per_m"] = *s.radar_yaw_rate_bias_rad_per_m;
+  if (s.radar_side_bias_rad) v["radar_side_bias_rad"] = *s.radar_side_bias_rad;
   v["map_consensus_too_few"] = s.map_consensus_too_few;
   v["map_consensus_ambiguous"] = s.map_consensus_ambiguous;
   v["landmarks_forgotten"] = s.landmarks_forgotten;

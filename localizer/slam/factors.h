@@ -52,6 +52,47 @@ struct RelativePoseError {
   Eigen::Matrix3d sqrt_information_;
 };
 
+// Odometry factor with the radar odometry's systematic errors as a state b = (k, delta): the
+// radar measures omega + k vx and vy + delta vx. Both are what mounting self-calibration leaves
+// in the directions it cannot see (localizer/radar/calibration.h): delta (rad) is a rotation
+// of all mountings by one common angle; k (rad/m) the direction of yaw corrections k x_j and
+// Doppler scale corrections -k y_j of every radar j, which explains straight driving at
+// omega = 0 as well as at omega = k vx. Over the interval the integrated yaw carries k L_w and
+// the lateral translation delta L_y (L: radar-weighted distances,
+// MotionIntegrator::RadarYawLeverSinceMark / RadarSideLeverSinceMark), and the translation is
+// turned by about half the yaw error: T_ij(b) = (R(-k L_w / 2) (t_ij - (0, delta L_y)), yaw_ij - k L_w).
+struct RelativePoseRadarBiasError {
+  RelativePoseRadarBiasError(const SE2& T_i_j, const Eigen::Matrix3d& sqrt_information, double yaw_lever_m,
+                             double side_lever_m)
+      : T_i_j_(T_i_j), sqrt_information_(sqrt_information), yaw_lever_m_(yaw_lever_m), side_lever_m_(side_lever_m) {}
+  template <typename T>
+  bool operator()(const T* pose_i, const T* pose_j, const T* bias, T* residual) const {
+    using std::cos;
+    using std::sin;
+    const T c = cos(pose_i[2]), s = sin(pose_i[2]);
+    const T dx = pose_j[0] - pose_i[0], dy = pose_j[1] - pose_i[1];
+    const T dyaw = bias[0] * yaw_lever_m_;
+    const T ch = cos(-0.5 * dyaw), sh = sin(-0.5 * dyaw);
+    const T ux = T(T_i_j_.x());
+    const T uy = T_i_j_.y() - bias[1] * side_lever_m_;
+    Eigen::Matrix<T, 3, 1> e;
+    e[0] = c * dx + s * dy - (ch * ux - sh * uy);
+    e[1] = -s * dx + c * dy - (sh * ux + ch * uy);
+    e[2] = WrapAngleT(pose_j[2] - pose_i[2] - (T(T_i_j_.yaw()) - dyaw));
+    Eigen::Map<Eigen::Matrix<T, 3, 1>> r(residual);
+    r = sqrt_information_.cast<T>() * e;
+    return true;
+  }
+  static ceres::CostFunction* Create(const SE2& T_i_j, const Eigen::Matrix3d& sqrt_information, double yaw_lever_m,
+                                     double side_lever_m) {
+    return new ceres::AutoDiffCostFunction<RelativePoseRadarBiasError, 3, 3, 3, 2>(
+        new RelativePoseRadarBiasError(T_i_j, sqrt_information, yaw_lever_m, side_lever_m));
+  }
+  SE2 T_i_j_;
+  Eigen::Matrix3d sqrt_information_;
+  double yaw_lever_m_, side_lever_m_;
+};
+
 // Global position factor (GNSS): the antenna, at `antenna_in_node` in the node's vehicle frame
 // (lever arm plus the motion between the fix time and the node time), should be at z:
 // e = (t_i + R_i a - z) / sigma.

@@ -46,6 +46,13 @@ Status GraphLocalizerOptions::Validate() const {
         "graph localizer: counts must be >= 1 (init_gnss_min_fixes >= 2, divergence_consecutive_with_map_support >= "
         "divergence_consecutive)");
   }
+  if (!(radar_yaw_rate_bias_sigma_rad_per_m >= 0.0 && radar_yaw_rate_bias_sigma_rad_per_m <= 0.1) ||
+      !(radar_side_bias_sigma_rad >= 0.0 && radar_side_bias_sigma_rad <= 0.2) ||
+      ((radar_yaw_rate_bias_sigma_rad_per_m == 0.0) != (radar_side_bias_sigma_rad == 0.0))) {
+    return InvalidArgumentError(
+        "graph localizer: radar_yaw_rate_bias_sigma_rad_per_m must be in [0, 0.1] rad/m and radar_side_bias_sigma_rad "
+        "in [0, 0.2] rad, both 0 (no radar bias state) or both positive");
+  }
   if (!(radar_line_model_sigma_m >= 0.0 && radar_line_model_sigma_m < 10.0) ||
       !(radar_line_model_sigma_rad >= 0.0 && radar_line_model_sigma_rad < 0.5)) {
     return InvalidArgumentError(
@@ -63,7 +70,11 @@ GraphLocalizer::GraphLocalizer(const GraphLocalizerOptions& options)
       motion_(options.motion),
       graph_(options.window),
       point_grid_(options.local_grid_cell_m),
-      line_grid_(options.local_grid_cell_m) {}
+      line_grid_(options.local_grid_cell_m) {
+  if (options_.radar_yaw_rate_bias_sigma_rad_per_m > 0.0 && options_.radar_side_bias_sigma_rad > 0.0) {
+    graph_.EnableRadarBias(options_.radar_yaw_rate_bias_sigma_rad_per_m, options_.radar_side_bias_sigma_rad);
+  }
+}
 
 StatusOr<std::unique_ptr<GraphLocalizer>> GraphLocalizer::Create(const GraphLocalizerOptions& options) {
   RL_RETURN_IF_ERROR(options.Validate());
@@ -183,6 +194,10 @@ std::optional<GraphLocalizer::Output> GraphLocalizer::Update(Timestamp t) {
   RefreshLandmarkStates();
   OnLandmarksLeft(graph_.MarginalizeOldPoses());
   summary_.marginalised_poses = graph_.num_marginalised_poses();
+  if (graph_.radar_bias_enabled()) {
+    summary_.radar_yaw_rate_bias_rad_per_m = graph_.radar_bias()[0];
+    summary_.radar_side_bias_rad = graph_.radar_bias()[1];
+  }
   if (auto cov = graph_.PoseCovariance(node)) newest_covariance_ = *cov;
 
   // Recovery after a jump: the estimate and the absolute sensors disagree for a while, and the
@@ -210,7 +225,7 @@ NodeId GraphLocalizer::CreateNode(Timestamp t) {
   Eigen::Matrix3d cov = motion_.CovarianceSinceMark();
   cov.diagonal() += Eigen::Vector3d(1e-6, 1e-6, 1e-8);  // Keeps the information finite when stationary.
   const NodeId node = graph_.AddPose(t, graph_.Pose(prev) * T_prev_node);
-  graph_.AddOdometry(prev, node, T_prev_node, cov);
+  graph_.AddOdometry(prev, node, T_prev_node, cov, motion_.RadarYawLeverSinceMark(), motion_.RadarSideLeverSinceMark());
   last_motion_covariance_ = cov;
   motion_.Mark();
   ++summary_.nodes;

@@ -66,6 +66,18 @@ struct GraphLocalizerOptions {
   // (localizer/slam/README.md, "Radar line model error"); 0 and 0: the fit's sigma alone.
   double radar_line_model_sigma_m = 2.0;
   double radar_line_model_sigma_rad = 8.0 * M_PI / 180.0;
+  // The radar odometry's systematic errors as a state of the graph (RelativePoseRadarBiasError):
+  // the radar measures omega + k vx and vy + delta vx; 1-sigma of their zero-mean priors, 0 and
+  // 0 (the default) disables the state. Self-calibration against the radar's own odometry
+  // cannot see k or delta (localizer/radar/README.md, "What self-calibration cannot see"): the
+  // simulator's 0.5-1.5 deg mounting errors leave |k| 0.001-0.005 rad/m (0.05-0.3 deg/s per
+  // m/s: a straight road bends by up to 3 deg per 10 m) and |delta| 0.3-0.4 deg. Landmarks
+  // seen along the road and the map measure both; 0.01 rad/m and 1 deg are bounds on what is
+  // plausible, weak against them. Off by default: on the simulated city drives it estimates k
+  // and delta to 10-25 % but does not save the radar-only runs that self-calibration loses,
+  // and in mapping mode without a map it made RadarScenes seq105 drift (localizer/slam/README.md).
+  double radar_yaw_rate_bias_sigma_rad_per_m = 0.0;
+  double radar_side_bias_sigma_rad = 0.0;
   // Added (in quadrature) to the map's own sigma: a sensor sees a trunk's surface, a wall's
   // plaster, not the surveyed reference point.
   double map_model_sigma_m = 0.10;
@@ -199,6 +211,9 @@ struct GraphLocalizerSummary {
   int init_map_attempts = 0;
   std::map<std::string, int> init_map_outcomes;  // MapAlignmentOutcomeName -> count.
   int init_map_best_inliers = 0;                 // Most distinct map landmarks any attempt explained.
+  // Estimated radar errors k (rad/m) and delta (rad) (radar_yaw_rate_bias_sigma_rad_per_m), last values.
+  std::optional<double> radar_yaw_rate_bias_rad_per_m;
+  std::optional<double> radar_side_bias_rad;
 };
 
 class GraphLocalizer {

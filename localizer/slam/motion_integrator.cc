@@ -85,9 +85,23 @@ Eigen::Vector3d MotionIntegrator::FusedSigma() const {
   return sigma;
 }
 
+double MotionIntegrator::RadarWeight(int component) const {
+  double w_sum = 0.0, w_radar = 0.0;
+  for (int source = 0; source < kNumSources; ++source) {
+    const Component& k = latest_[source][component];
+    if (!k.valid || t_ - k.t > options_.max_sample_age_s) continue;
+    const double w = 1.0 / (k.sigma * k.sigma);
+    w_sum += w;
+    if (source == SourceIndex(MeasurementSource::kRadar)) w_radar = w;
+  }
+  return w_sum > 0.0 ? w_radar / w_sum : 0.0;
+}
+
 void MotionIntegrator::Integrate(double dt_s) {
   if (dt_s <= 0.0) return;
   const Eigen::Vector3d v = Twist();
+  radar_yaw_lever_since_mark_m_ += RadarWeight(2) * v[0] * dt_s;
+  radar_side_lever_since_mark_m_ += RadarWeight(1) * v[0] * dt_s;
   const Eigen::Vector3d sigma = FusedSigma();
   const SE2 delta = SE2::FromTwist(v[0], v[1], v[2], dt_s);
   // First-order propagation of T_mark_now * delta: J_a = [I, dR/dyaw t_delta; 0 1], J_b = [R 0; 0 1].
@@ -135,6 +149,8 @@ SE2 MotionIntegrator::OdomPoseAt(Timestamp t) const {
 void MotionIntegrator::Mark() {
   T_mark_now_ = SE2();
   covariance_since_mark_.setZero();
+  radar_yaw_lever_since_mark_m_ = 0.0;
+  radar_side_lever_since_mark_m_ = 0.0;
 }
 
 }  // namespace rl::slam

@@ -64,6 +64,13 @@ class MotionIntegrator {
   // Motion since the last Mark() (T_mark_now) and its covariance (x, y, yaw in the mark frame).
   const SE2& MotionSinceMark() const { return T_mark_now_; }
   const Eigen::Matrix3d& CovarianceSinceMark() const { return covariance_since_mark_; }
+  // d yaw_since_mark / d k for a radar yaw-rate error k * vx (k in rad/m): the integral of
+  // w_radar * vx dt since the last Mark(), with w_radar the radar's share of the fused yaw rate
+  // (1 when the radar alone measures it, small beside an IMU). In m.
+  double RadarYawLeverSinceMark() const { return radar_yaw_lever_since_mark_m_; }
+  // The same for a radar side-velocity error delta * vx (delta in rad: a common mounting rotation):
+  // the integral of w_radar,vy * vx dt, with w_radar,vy the radar's share of the fused vy. In m.
+  double RadarSideLeverSinceMark() const { return radar_side_lever_since_mark_m_; }
 
   // Current fused twist (vx, vy, yaw rate) and whether any source measured each component.
   Eigen::Vector3d Twist() const;
@@ -81,6 +88,8 @@ class MotionIntegrator {
   static constexpr int kNumSources = 3;  // radar, wheel, imu
   void Integrate(double dt_s);
   Eigen::Vector3d FusedSigma() const;
+  // The radar's share of the fused component c (1: vy, 2: yaw rate), [0, 1].
+  double RadarWeight(int component) const;
   int SourceIndex(MeasurementSource s) const;
 
   MotionIntegratorOptions options_;
@@ -92,6 +101,8 @@ class MotionIntegrator {
   std::deque<std::pair<Timestamp, SE2>> history_;
   SE2 T_mark_now_;
   Eigen::Matrix3d covariance_since_mark_ = Eigen::Matrix3d::Zero();
+  double radar_yaw_lever_since_mark_m_ = 0.0;
+  double radar_side_lever_since_mark_m_ = 0.0;
 };
 
 }  // namespace rl::slam

@@ -52,6 +52,27 @@ void SlidingWindowGraph::Clear() {
   landmark_slab_.Clear();
   map_priors_.clear();
   priors_.clear();
+  if (radar_bias_enabled()) AddBiasBlock();
+}
+
+void SlidingWindowGraph::EnableRadarBias(double k_sigma_rad_per_m, double delta_sigma_rad) {
+  RL_CHECK(k_sigma_rad_per_m > 0.0 && delta_sigma_rad > 0.0);
+  const bool was = radar_bias_enabled();
+  bias_prior_sigma_[0] = k_sigma_rad_per_m;
+  bias_prior_sigma_[1] = delta_sigma_rad;
+  if (!was) AddBiasBlock();
+}
+
+void SlidingWindowGraph::AddBiasBlock() {
+  problem_->AddParameterBlock(bias_, 2);
+  // Around zero, not the current value: the prior is the calibration's uncertainty.
+  MarginalPrior p;
+  p.blocks = {bias_};
+  p.layouts = {BlockLayout{2, -1}};
+  p.x0 = Eigen::Vector2d::Zero();
+  p.sqrt_information = Eigen::Vector2d(1.0 / bias_prior_sigma_[0], 1.0 / bias_prior_sigma_[1]).asDiagonal();
+  p.r0 = Eigen::Vector2d::Zero();
+  AddPrior(p);
 }
 
 NodeId SlidingWindowGraph::AddPose(Timestamp t, const SE2& initial) {
@@ -103,7 +124,14 @@ void SlidingWindowGraph::AddLandmarkPrior(LandmarkStateId id, const Eigen::Vecto
   AddPrior(p);
 }
 
-void SlidingWindowGraph::AddOdometry(NodeId i, NodeId j, const SE2& T_i_j, const Eigen::Matrix3d& covariance) {
+void SlidingWindowGraph::AddOdometry(NodeId i, NodeId j, const SE2& T_i_j, const Eigen::Matrix3d& covariance,
+                                     double radar_yaw_lever_m, double radar_side_lever_m) {
+  if (radar_bias_enabled() && (radar_yaw_lever_m != 0.0 || radar_side_lever_m != 0.0)) {
+    problem_->AddResidualBlock(RelativePoseRadarBiasError::Create(T_i_j, SqrtInformation3(covariance),
+                                                                  radar_yaw_lever_m, radar_side_lever_m),
+                               nullptr, poses_.at(i)->x, poses_.at(j)->x, bias_);
+    return;
+  }
   problem_->AddResidualBlock(RelativePoseError::Create(T_i_j, SqrtInformation3(covariance)), nullptr,
                              poses_.at(i)->x, poses_.at(j)->x);
 }
@@ -183,6 +211,7 @@ SolveReport SlidingWindowGraph::Solve() {
       eliminated += e ? 1 : 0;
     }
     for (const auto& [id, p] : poses_) ordering->AddElementToGroup(p->x, 1);
+    if (radar_bias_enabled()) ordering->AddElementToGroup(bias_, 1);
     if (eliminated > 0) {
       so.linear_solver_ordering = ordering;
     } else {
@@ -206,6 +235,7 @@ std::unordered_map<double*, BlockLayout> SlidingWindowGraph::Layouts() const {
   for (const auto& [id, l] : landmarks_) {
     layouts[l->x] = BlockLayout{2, l->kind == ObservationKind::kLine ? 0 : -1};
   }
+  if (radar_bias_enabled()) layouts[const_cast<double*>(bias_)] = BlockLayout{2, -1};
   return layouts;
 }
 
@@ -317,6 +347,7 @@ std::optional<Eigen::Matrix3d> SlidingWindowGraph::PoseCovariance(NodeId node) c
   for (const auto& [id, l] : landmarks_) {
     if (coupled.count(l->x)) order.push_back(l->x);
   }
+  if (radar_bias_enabled()) order.push_back(const_cast<double*>(bias_));
   for (const auto& [id, p] : poses_) {
     if (id != node) order.push_back(p->x);
   }
@@ -326,6 +357,7 @@ std::optional<Eigen::Matrix3d> SlidingWindowGraph::PoseCovariance(NodeId node) c
     // A term couples two eliminated landmarks: the whole system.
     order.clear();
     for (const auto& [id, l] : landmarks_) order.push_back(l->x);
+    if (radar_bias_enabled()) order.push_back(const_cast<double*>(bias_));
     for (const auto& [id, p] : poses_) {
       if (id != node) order.push_back(p->x);
     }

@@ -82,7 +82,18 @@ class SlidingWindowGraph {
   // --- factors
   void AddPosePrior(NodeId node, const SE2& T_map_vehicle, const Eigen::Matrix3d& covariance);
   void AddLandmarkPrior(LandmarkStateId id, const Eigen::Vector2d& value, const Eigen::Matrix2d& covariance);
-  void AddOdometry(NodeId i, NodeId j, const SE2& T_i_j, const Eigen::Matrix3d& covariance);
+  // `radar_yaw_lever_m`, `radar_side_lever_m`: the derivatives of the motion by the radar bias
+  // state (RelativePoseRadarBiasError); with the state enabled the factor includes it.
+  void AddOdometry(NodeId i, NodeId j, const SE2& T_i_j, const Eigen::Matrix3d& covariance,
+                   double radar_yaw_lever_m = 0.0, double radar_side_lever_m = 0.0);
+  // The radar odometry's systematic errors b = (k rad/m, delta rad) (the radar measures
+  // omega + k vx and vy + delta vx) as one state of the graph with zero-mean priors of these
+  // sigmas, shared by all odometry factors, never marginalised (the information of leaving
+  // poses stays in the marginal prior). Survives Clear() with its value; the prior is set again.
+  void EnableRadarBias(double k_sigma_rad_per_m, double delta_sigma_rad);
+  bool radar_bias_enabled() const { return bias_prior_sigma_[0] > 0.0; }
+  // (k rad/m, delta rad).
+  Eigen::Vector2d radar_bias() const { return {bias_[0], bias_[1]}; }
   void AddGlobalPosition(NodeId node, const Eigen::Vector2d& z_in_map, const Eigen::Vector2d& antenna_in_node,
                          double sigma_m);
   void AddPointObservation(NodeId node, LandmarkStateId id, const Eigen::Vector2d& z_in_node, double sigma_m);
@@ -144,6 +155,9 @@ class SlidingWindowGraph {
   std::unique_ptr<ceres::LossFunction> observation_loss_, gnss_loss_, map_loss_;
   NodeId next_node_ = 0;
   int num_marginalised_poses_ = 0;
+  double bias_[2] = {0.0, 0.0};                // (k rad/m, delta rad), a parameter block when enabled.
+  double bias_prior_sigma_[2] = {0.0, 0.0};    // > 0: enabled.
+  void AddBiasBlock();
 };
 
 }  // namespace rl::slam

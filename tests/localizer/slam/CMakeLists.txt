@@ -7,4 +7,5 @@ rl_add_test(slam_localizer_test SOURCES graph_localizer_test.cc wrong_associatio
             LIBS rl_slam rl_slam_test_scenes rl_test_helpers)
 rl_add_test(slam_mrclam_test SOURCES mrclam_test.cc LIBS rl_slam rl_io rl_test_helpers)
 rl_add_test(slam_radar_line_model_test SOURCES radar_line_model_test.cc LIBS rl_slam rl_slam_test_scenes)
+rl_add_test(slam_radar_bias_test SOURCES radar_bias_test.cc LIBS rl_slam rl_slam_test_scenes)
 rl_add_test(slam_reproducibility_test SOURCES reproducibility_test.cc LIBS rl_slam rl_slam_test_scenes rl_test_helpers)
