@@ -1,14 +1,17 @@
-// `localizer calibrate --drive DIR --out FILE [--reference truth|radar]`: offline calibration of
+// `localizer calibrate --drive DIR --out FILE [--reference truth|wheel|radar]`: offline calibration of
 // every radar's mounting (beta_j, x_j, y_j) and scale factors (alpha_vD, alpha_thetaS), Step 3b
 // of the paper's Sec. III-B. The radar odometry runs once with drive.json's mountings to select
 // the static detections (its inliers, cycles flagged by Step 4a left out); then all of them go
 // into one Ceres problem against the reference ego-motion at each scan time: truth.csv (linear
-// interpolation) or the radar odometry itself. Writes the calibration file (JSON) and prints
+// interpolation), the vehicle's wheel speed and gyro (radar/wheel_reference.h) or the radar
+// odometry itself. Writes the calibration file (JSON) and prints
 // the table, with the true mountings beside it when the drive has truth_calibration.json.
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
+#include <optional>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -22,6 +25,7 @@
 #include "localizer/radar/calibration.h"
 #include "localizer/radar/calibration_json.h"
 #include "localizer/radar/ego_motion_tracker.h"
+#include "localizer/radar/wheel_reference.h"
 
 namespace rl::app {
 
@@ -69,12 +73,16 @@ int RunCalibrateCommand(int argc, const char* const* argv) {
   FlagParser flags("localizer calibrate",
                    "Offline radar calibration (Step 3b): mounting yaw, position (needs yaw rate) "
                    "and the Doppler/azimuth scale factors of every radar from the whole drive, "
-                   "against truth.csv or the radar odometry itself. Writes a calibration file.");
+                   "against truth.csv, the vehicle's wheel speed and gyro (wheel.csv, imu.csv) or the radar odometry itself. "
+                   "Writes a calibration file (localizer odometry --calibration, localizer run --radar-calibration).");
   flags.AddString("drive", &drive, "drive folder", true);
   flags.AddString("out", &out, "calibration file to write (JSON)", true);
-  flags.AddString("reference", &reference, "truth | radar (default: truth when truth.csv has vx and yaw_rate, else radar)");
+  flags.AddString("reference", &reference,
+                  "truth | wheel | radar (default: truth when truth.csv has vx and yaw_rate, else radar). wheel: "
+                  "wheel.csv speed, vy = 0 and the gyro yaw rate of imu.csv (its standstill median removed); "
+                  "radar: the radar odometry itself, which cannot see a yaw-rate error k vx or a common rotation");
   flags.AddBool("hold-positions", &hold_positions, "keep drive.json's mounting positions (estimate yaw and scale factors only)");
-  flags.AddBool("no-time-offset", &no_time_offset, "do not search the radars' time offset against truth.csv");
+  flags.AddBool("no-time-offset", &no_time_offset, "do not search the radars' time offset against the reference (truth, wheel)");
   flags.AddDouble("prior-alpha", &prior_alpha, "1-sigma prior of the scale factors around 1 (drive.json)");
   flags.AddDouble("refine-sigmas", &refine_sigmas, "band of the odometry's inlier re-selection in measured sigmas (0: the MSAC band)");
   flags.AddInt("rounds", &rounds, "inlier selections with the mountings of the previous round (first: drive.json)");
@@ -84,8 +92,8 @@ int RunCalibrateCommand(int argc, const char* const* argv) {
     return code;
   };
   if (rounds < 1 || rounds > 10) return fail("--rounds must be in 1..10", 2);
-  if (!reference.empty() && reference != "truth" && reference != "radar") {
-    return fail("--reference must be truth or radar, is '" + reference + "'", 2);
+  if (!reference.empty() && reference != "truth" && reference != "radar" && reference != "wheel") {
+    return fail("--reference must be truth, wheel or radar, is '" + reference + "'", 2);
   }
   io::DriveLog log;
   std::vector<RadarScan> scans;
@@ -96,7 +104,32 @@ int RunCalibrateCommand(int argc, const char* const* argv) {
   const bool truth_has_motion = !truth->empty() && truth->front().vx_mps && truth->front().yaw_rate_radps;
   if (reference.empty()) reference = truth_has_motion ? "truth" : "radar";
   if (reference == "truth" && !truth_has_motion) {
-    return fail(drive + "/truth.csv: no vx/yaw_rate columns (use --reference radar)", 1);
+    return fail(drive + "/truth.csv: no vx/yaw_rate columns (use --reference wheel or radar)", 1);
+  }
+  std::optional<radar::WheelReference> wheel_reference;
+  if (reference == "wheel") {
+    if (!log.Has(io::Stream::kWheel)) return fail(drive + ": no wheel.csv (needed by --reference wheel)", 1);
+    auto wheel = log.ReadAllWheel();
+    if (!wheel.ok()) return fail(wheel.status().ToString(), 1);
+    std::vector<ImuSample> imu;
+    if (log.Has(io::Stream::kImu)) {
+      auto m = log.ReadAllImu();
+      if (!m.ok()) return fail(m.status().ToString(), 1);
+      imu = std::move(*m);
+    }
+    auto ref = radar::WheelReference::Make(*wheel, imu);
+    if (!ref.ok()) return fail(drive + ": " + ref.status().message(), 1);
+    wheel_reference = std::move(*ref);
+    std::printf("wheel reference: yaw rate from %s", wheel_reference->yaw_rate_from_gyro() ? "the gyro" : "wheel.csv");
+    if (wheel_reference->yaw_rate_from_gyro()) {
+      if (wheel_reference->bias_removed()) {
+        std::printf(", bias %+.5f rad/s removed (median of %d standstill samples)", wheel_reference->gyro_bias_radps(),
+                    wheel_reference->standstill_samples());
+      } else {
+        std::printf(", bias NOT removed (%d standstill samples)", wheel_reference->standstill_samples());
+      }
+    }
+    std::printf("\n");
   }
 
   radar::RadarOdometryOptions options;
@@ -125,15 +158,17 @@ int RunCalibrateCommand(int argc, const char* const* argv) {
           samples.push_back({c.t, c.motion[1], c.motion[2], c.motion[0], c.status});
         },
         [&](const Status&) {});
-    if (reference == "truth") {
+    if (reference == "truth" || reference == "wheel") {
       // Against a reference system the radars' time offset to it is observable (every
       // acceleration shows it): searched together with the mountings.
-      cal = radar::CalibrateOfflineAgainstReference(
-          obs, nominal, [&](Timestamp t) { return eval::InterpolateTruthMotion(*truth, t); },
-          cal_options, &offset);
-      radar::SetReferenceMotion(
-          [&](Timestamp t) { return eval::InterpolateTruthMotion(*truth, t + offset.time_offset_s); },
-          &obs);
+      const std::function<std::optional<Eigen::Vector3d>(Timestamp)> ref =
+          reference == "truth" ? std::function<std::optional<Eigen::Vector3d>(Timestamp)>(
+                                     [&](Timestamp t) { return eval::InterpolateTruthMotion(*truth, t); })
+                               : [&](Timestamp t) { return wheel_reference->At(t); };
+      cal = radar::CalibrateOfflineAgainstReference(obs, nominal, ref, cal_options, &offset);
+      // The wheel's scale error is not the radars': their common Doppler scale stays drive.json's.
+      if (reference == "wheel") radar::RenormaliseDopplerScale(nominal, &cal);
+      radar::SetReferenceMotion([&](Timestamp t) { return ref(t + offset.time_offset_s); }, &obs);
     } else {
       radar::SetReferenceMotion([&](Timestamp t) { return eval::InterpolateOdometry(samples, t); }, &obs);
       cal = radar::CalibrateOffline(obs, nominal, cal_options);

@@ -30,7 +30,8 @@ namespace rl::app {
 namespace {
 
 struct RunArgs {
-  std::string drive, out, map, sensors = "all", initial_pose, odometry, features, radar_line_model, radar_bias;
+  std::string drive, out, map, sensors = "all", initial_pose, odometry, features, radar_line_model, radar_bias, radar_calibration,
+      radar_calibration_reference = "auto";
   int64_t window = 40;
   int64_t feature_threads = 0;
   double rate_hz = 20.0;
@@ -85,6 +86,13 @@ int RunRunCommand(int argc, const char* const* argv) {
   flags.AddDouble("rate", &args.rate_hz, "graph update and output rate (Hz, >= 10)");
   flags.AddString("odometry", &args.odometry, "radar odometry file (odometry.csv) to use instead of computing it");
   flags.AddString("features", &args.features, "radar features file (features.csv) to use instead of computing them");
+  flags.AddString("radar-calibration-reference", &args.radar_calibration_reference,
+                  "auto | radar: reference of the radar self-calibration (Step 3b). auto: the wheel speed and gyro "
+                  "when wheel and imu are among --sensors and in the drive, else the radar odometry itself; radar: "
+                  "always the radar odometry (which cannot see a yaw-rate error k vx or a common rotation)");
+  flags.AddString("radar-calibration", &args.radar_calibration,
+                  "radar calibration file (localizer calibrate, e.g. --reference wheel) for the radar odometry and "
+                  "features instead of the self-calibration against the radar odometry");
   flags.AddInt("feature-threads", &args.feature_threads,
                "threads for the radar feature extraction (0: the cores, at most 2; same features for any count)");
   flags.AddString("radar-line-model", &args.radar_line_model,
@@ -198,6 +206,12 @@ int RunRunCommand(int argc, const char* const* argv) {
   RunInputOptions input_options;
   input_options.odometry_file = args.odometry;
   input_options.features_file = args.features;
+  input_options.radar_calibration_file = args.radar_calibration;
+  if (args.radar_calibration_reference != "auto" && args.radar_calibration_reference != "radar") {
+    return fail(InvalidArgumentError("--radar-calibration-reference must be auto or radar, is '" +
+                                     args.radar_calibration_reference + "'"));
+  }
+  input_options.radar_calibration_reference_wheel = args.radar_calibration_reference == "auto";
   input_options.feature_threads = static_cast<int>(args.feature_threads);
   end_phase("open drive, load map");
   auto inputs = LoadRunInputs(*log, *sensors, **projection, input_options, progress);

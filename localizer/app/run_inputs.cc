@@ -1,5 +1,7 @@
 #include "localizer/app/run_inputs.h"
 
+#include <cstdio>
+#include <optional>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -13,6 +15,9 @@
 #include "localizer/eval/odometry_eval.h"
 #include "localizer/radar/aggregation.h"
 #include "localizer/radar/calibration.h"
+#include "localizer/radar/calibration_json.h"
+#include "localizer/radar/wheel_reference.h"
+#include "localizer/io/drive_info_io.h"
 #include "localizer/radar/ego_motion_tracker.h"
 #include "localizer/radar/features.h"
 
@@ -122,9 +127,12 @@ struct OdometryPass {
   int issues = 0;
 };
 
+// `consensus_band`: the inliers of the paper's 70 % MSAC band only (no 2 sigma re-selection), as
+// `localizer calibrate` selects them for a calibration against a reference system.
 OdometryPass RunOdometry(const std::vector<RadarScan>& scans, const std::vector<radar::RadarSensor>& sensors,
-                         bool collect_observations) {
-  const radar::RadarOdometryOptions options;
+                         bool collect_observations, bool consensus_band = false) {
+  radar::RadarOdometryOptions options;
+  if (consensus_band) options.ego_motion.refine_threshold_sigmas = 0.0;
   radar::RadarOdometry odometry(sensors, options);
   OdometryPass pass;
   radar::RunOverScans(
@@ -142,22 +150,72 @@ OdometryPass RunOdometry(const std::vector<RadarScan>& scans, const std::vector<
 // Radar odometry (paper Sec. III-B) over all scans at its output rate, with the offline
 // self-calibration (Step 3b) when asked. `sensors` receives the mountings used.
 Status ComputeRadarOdometry(const io::DriveLog& log, const std::vector<RadarScan>& scans,
-                            const RunInputOptions& options, RunInputs* in, std::vector<radar::RadarSensor>* sensors,
-                            std::ostream& progress) {
+                            const RunInputOptions& options, const radar::WheelReference* wheel_reference,
+                            RunInputs* in, std::vector<radar::RadarSensor>* sensors, std::ostream& progress) {
   *sensors = radar::RadarSensorsFromDrive(log.info());
   PhaseClock clock(&in->phases);
-  OdometryPass pass = RunOdometry(scans, *sensors, options.radar_self_calibration);
-  if (options.radar_self_calibration && !pass.observations.empty()) {
+  if (!options.radar_calibration_file.empty()) {
+    RL_ASSIGN_OR_RETURN(const std::string text, io::ReadTextFile(options.radar_calibration_file));
+    StatusOr<radar::Calibration> calibration = radar::CalibrationFromJsonText(text);
+    if (!calibration.ok()) {
+      return InvalidArgumentError(options.radar_calibration_file + ": " + calibration.status().message());
+    }
+    int matched = 0;
+    for (const radar::SensorCalibration& c : calibration->sensors) {
+      for (const radar::RadarSensor& s : *sensors) matched += s.id == c.sensor.id ? 1 : 0;
+    }
+    if (matched == 0) {
+      return InvalidArgumentError(options.radar_calibration_file + ": calibrates none of the drive's radars");
+    }
+    *sensors = calibration->Apply(*sensors);
+    in->radar_calibrated = true;
+    in->notes.push_back("radar: mountings from " + options.radar_calibration_file + " (reference " +
+                        calibration->reference + ", " + std::to_string(matched) + " of " +
+                        std::to_string(sensors->size()) + " radars)");
+  }
+  const bool self_calibrate = options.radar_self_calibration && options.radar_calibration_file.empty();
+  OdometryPass pass = RunOdometry(scans, *sensors, self_calibrate, self_calibrate && wheel_reference != nullptr);
+  if (self_calibrate && !pass.observations.empty()) {
     clock.Record("radar odometry, calibration pass (Step 3b reference)");
-    const std::vector<OdometrySample>& samples = pass.samples;
-    radar::SetReferenceMotion([&](Timestamp t) { return eval::InterpolateOdometry(samples, t); }, &pass.observations);
-    const radar::Calibration calibration =
-        radar::CalibrateOffline(pass.observations, *sensors, radar::CalibrationOptions{});
-    *sensors = calibration.Apply(*sensors);
+    if (wheel_reference != nullptr) {
+      // Against a reference system: the radars' time offset is searched with the mountings, and
+      // the wheel's scale error is kept out of the radars' common Doppler scale.
+      // Two rounds, as `localizer calibrate`: the inliers of the nominal mountings' odometry are
+      // cut asymmetrically around its biased motion, so they are selected again with the first
+      // round's mountings (scan stamps as recorded, the offset searched anew).
+      const std::vector<radar::RadarSensor> nominal = *sensors;
+      radar::TimeOffsetEstimate offset;
+      radar::Calibration calibration;
+      for (int round = 0; round < 2; ++round) {
+        if (round > 0) {
+          std::vector<radar::RadarSensor> selection = calibration.Apply(nominal);
+          for (radar::RadarSensor& r : selection) r.time_offset_s = 0.0;
+          pass = RunOdometry(scans, selection, true, true);
+        }
+        calibration = radar::CalibrateOfflineAgainstReference(
+            pass.observations, nominal, [&](Timestamp t) { return wheel_reference->At(t); },
+            radar::CalibrationOptions{}, &offset);
+        radar::RenormaliseDopplerScale(nominal, &calibration);
+      }
+      *sensors = calibration.Apply(nominal);
+      char note[200];
+      std::snprintf(note, sizeof(note),
+                    "radar: mountings calibrated against the wheel speed and gyro (Step 3b offline; gyro bias "
+                    "%+.5f rad/s %s, radar time offset %+.4f s)",
+                    wheel_reference->gyro_bias_radps(), wheel_reference->bias_removed() ? "removed" : "not removed",
+                    offset.time_offset_s);
+      in->notes.push_back(note);
+    } else {
+      const std::vector<OdometrySample>& samples = pass.samples;
+      radar::SetReferenceMotion([&](Timestamp t) { return eval::InterpolateOdometry(samples, t); }, &pass.observations);
+      const radar::Calibration calibration =
+          radar::CalibrateOffline(pass.observations, *sensors, radar::CalibrationOptions{});
+      *sensors = calibration.Apply(*sensors);
+      in->notes.push_back("radar: mountings self-calibrated (Step 3b offline, radar odometry as reference)");
+    }
     clock.Record("radar calibration solve (Step 3b)");
     pass = RunOdometry(scans, *sensors, false);
     in->radar_calibrated = true;
-    in->notes.push_back("radar: mountings self-calibrated (Step 3b offline, radar odometry as reference)");
   }
   for (size_t k = 0; k < pass.samples.size(); ++k) {
     in->radar_odometry.push_back(pass.samples[k]);
@@ -265,8 +323,10 @@ StatusOr<RunInputs> LoadRunInputs(const io::DriveLog& log, const SensorSelection
     t_end = std::max(t_end, t.seconds);
   };
 
+  std::vector<WheelSample> wheel;  // Kept for the radar calibration's reference.
+  std::vector<ImuSample> imu;
   if (sensors.wheel && log.Has(io::Stream::kWheel)) {
-    RL_ASSIGN_OR_RETURN(std::vector<WheelSample> wheel, log.ReadAllWheel());
+    RL_ASSIGN_OR_RETURN(wheel, log.ReadAllWheel());
     for (const WheelSample& w : wheel) {
       slam::TwistSample s;
       s.t = w.t;
@@ -279,7 +339,7 @@ StatusOr<RunInputs> LoadRunInputs(const io::DriveLog& log, const SensorSelection
     in.notes.push_back("wheel: " + std::to_string(wheel.size()) + " samples");
   }
   if (sensors.imu && log.Has(io::Stream::kImu)) {
-    RL_ASSIGN_OR_RETURN(std::vector<ImuSample> imu, log.ReadAllImu());
+    RL_ASSIGN_OR_RETURN(imu, log.ReadAllImu());
     for (const ImuSample& m : imu) {
       slam::TwistSample s;
       s.t = m.t;
@@ -356,7 +416,19 @@ StatusOr<RunInputs> LoadRunInputs(const io::DriveLog& log, const SensorSelection
       }
       in.notes.push_back("radar odometry read from " + options.odometry_file);
     } else if (!scans.empty()) {
-      RL_RETURN_IF_ERROR(ComputeRadarOdometry(log, scans, options, &in, &sensors_used, progress));
+      // Step 3b's reference: the wheel speed and gyro where both are in use, else the radar
+      // odometry itself (which cannot see a yaw-rate error k vx or a common rotation).
+      std::optional<radar::WheelReference> wheel_reference;
+      if (options.radar_calibration_reference_wheel && !wheel.empty() && !imu.empty()) {
+        StatusOr<radar::WheelReference> ref = radar::WheelReference::Make(wheel, imu);
+        if (ref.ok()) {
+          wheel_reference = std::move(*ref);
+        } else {
+          in.notes.push_back("radar calibration: no wheel/gyro reference (" + ref.status().message() + ")");
+        }
+      }
+      RL_RETURN_IF_ERROR(ComputeRadarOdometry(log, scans, options, wheel_reference ? &*wheel_reference : nullptr,
+                                              &in, &sensors_used, progress));
     }
     if (!options.features_file.empty()) {
       RL_ASSIGN_OR_RETURN(std::vector<FeatureRecord> features, io::ReadAllFeatures(options.features_file));

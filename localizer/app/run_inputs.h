@@ -35,6 +35,15 @@ struct RunInputOptions {
   // rotation stays at drive.json's), then odometry and features run with the result. Off: the
   // nominal mountings of drive.json.
   bool radar_self_calibration = true;
+  // Step 3b's reference where the run uses both the wheel speed and the gyro (wheel, imu in
+  // the sensor selection): them (radar/wheel_reference.h), which see the yaw-rate error k vx and
+  // the common rotation that the radar odometry as its own reference cannot. Off: always the
+  // radar odometry.
+  bool radar_calibration_reference_wheel = true;
+  // A calibration file (rl-radar-calibration/1, from `localizer calibrate`, e.g. against the
+  // vehicle's wheel speed and gyro) for the radar odometry and features instead of the
+  // self-calibration; its time offset is applied to the scan stamps. Empty: none.
+  std::string radar_calibration_file;
   // Floors on the radar odometry's 1-sigma: its covariance holds the detection noise only, not
   // the mounting and scale errors left after calibration (measured on the simulated city drive:
   // yaw rate 0.5-0.9 deg/s, v_x 0.015-0.03 m/s rms against the truth).
@@ -62,7 +71,7 @@ struct RunInputs {
   std::vector<OdometrySample> radar_odometry;       // What the radar odometry produced.
   bool radar_odometry_computed = false;
   bool radar_features_computed = false;
-  bool radar_calibrated = false;                    // Step 3b ran (radar_self_calibration).
+  bool radar_calibrated = false;                    // Step 3b ran, or radar_calibration_file was read.
   int radar_features = 0;
   int landmark_observations = 0;
   std::vector<std::string> notes;                   // What was used, what was absent.

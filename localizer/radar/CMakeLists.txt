@@ -6,6 +6,7 @@ add_library(rl_radar
   ego_motion.cc
   ego_motion_tracker.cc
   calibration.cc
+  wheel_reference.cc
   calibration_json.cc
   # Landmark features (Sec. III-C): aggregation, OPTICS, line MSAC.
   aggregation.cc
