@@ -11,8 +11,8 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
-#include <optional>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -143,38 +143,38 @@ int RunCalibrateCommand(int argc, const char* const* argv) {
   cal_options.prior_alpha = prior_alpha;
   if (Status st = cal_options.Validate(); !st.ok()) return fail(st.message(), 2);
   std::vector<radar::CalibrationObservation> obs;
-  // The static detections are the odometry's inliers; a band around the motion of wrong
-  // mountings cuts their residuals asymmetrically, so the selection is repeated with the
-  // calibrated mountings (scan stamps kept as recorded: the time offset is searched anew).
-  std::vector<radar::RadarSensor> selection = nominal;
-  for (int64_t round = 0; round < rounds; ++round) {
-    radar::RadarOdometry odometry(selection, options);
-    std::vector<OdometrySample> samples;
-    obs.clear();
-    radar::RunOverScans(
-        &odometry, scans, options,
-        [&](const radar::OdometryCycle& c) {
-          radar::AppendCalibrationObservations(c, &obs);
-          samples.push_back({c.t, c.motion[1], c.motion[2], c.motion[0], c.status});
-        },
-        [&](const Status&) {});
-    if (reference == "truth" || reference == "wheel") {
-      // Against a reference system the radars' time offset to it is observable (every
-      // acceleration shows it): searched together with the mountings.
-      const std::function<std::optional<Eigen::Vector3d>(Timestamp)> ref =
-          reference == "truth" ? std::function<std::optional<Eigen::Vector3d>(Timestamp)>(
-                                     [&](Timestamp t) { return eval::InterpolateTruthMotion(*truth, t); })
-                               : [&](Timestamp t) { return wheel_reference->At(t); };
-      cal = radar::CalibrateOfflineAgainstReference(obs, nominal, ref, cal_options, &offset);
-      // The wheel's scale error is not the radars': their common Doppler scale stays drive.json's.
-      if (reference == "wheel") radar::RenormaliseDopplerScale(nominal, &cal);
-      radar::SetReferenceMotion([&](Timestamp t) { return ref(t + offset.time_offset_s); }, &obs);
-    } else {
+  if (reference == "truth" || reference == "wheel") {
+    // Against a reference system the radars' time offset to it is observable (every
+    // acceleration shows it): searched together with the mountings. The wheel's scale error is
+    // not the radars': their common Doppler scale stays drive.json's.
+    const std::function<std::optional<Eigen::Vector3d>(Timestamp)> ref =
+        reference == "truth" ? std::function<std::optional<Eigen::Vector3d>(Timestamp)>(
+                                   [&](Timestamp t) { return eval::InterpolateTruthMotion(*truth, t); })
+                             : [&](Timestamp t) { return wheel_reference->At(t); };
+    radar::ScanCalibrationOptions scan_options;
+    scan_options.rounds = static_cast<int>(rounds);
+    scan_options.keep_common_doppler_scale = reference == "wheel";
+    cal = radar::CalibrateScansAgainstReference(scans, nominal, options, ref, cal_options, scan_options, &offset, &obs);
+  } else {
+    // The static detections are the odometry's inliers; a band around the motion of wrong
+    // mountings cuts their residuals asymmetrically, so the selection is repeated with the
+    // calibrated mountings.
+    std::vector<radar::RadarSensor> selection = nominal;
+    for (int64_t round = 0; round < rounds; ++round) {
+      radar::RadarOdometry odometry(selection, options);
+      std::vector<OdometrySample> samples;
+      obs.clear();
+      radar::RunOverScans(
+          &odometry, scans, options,
+          [&](const radar::OdometryCycle& c) {
+            radar::AppendCalibrationObservations(c, &obs);
+            samples.push_back({c.t, c.motion[1], c.motion[2], c.motion[0], c.status});
+          },
+          [&](const Status&) {});
       radar::SetReferenceMotion([&](Timestamp t) { return eval::InterpolateOdometry(samples, t); }, &obs);
       cal = radar::CalibrateOffline(obs, nominal, cal_options);
+      selection = cal.Apply(nominal);
     }
-    selection = cal.Apply(nominal);
-    for (auto& sensor : selection) sensor.time_offset_s = 0.0;
   }
   cal.reference = reference;
   {

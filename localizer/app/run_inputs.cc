@@ -1,25 +1,25 @@
 #include "localizer/app/run_inputs.h"
 
-#include <cstdio>
-#include <optional>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <limits>
 #include <map>
+#include <optional>
 #include <thread>
 
 #include "common/flags.h"
 #include "localizer/eval/odometry_eval.h"
+#include "localizer/io/drive_info_io.h"
 #include "localizer/radar/aggregation.h"
 #include "localizer/radar/calibration.h"
 #include "localizer/radar/calibration_json.h"
-#include "localizer/radar/wheel_reference.h"
-#include "localizer/io/drive_info_io.h"
 #include "localizer/radar/ego_motion_tracker.h"
 #include "localizer/radar/features.h"
+#include "localizer/radar/wheel_reference.h"
 
 namespace rl::app {
 
@@ -127,12 +127,9 @@ struct OdometryPass {
   int issues = 0;
 };
 
-// `consensus_band`: the inliers of the paper's 70 % MSAC band only (no 2 sigma re-selection), as
-// `localizer calibrate` selects them for a calibration against a reference system.
 OdometryPass RunOdometry(const std::vector<RadarScan>& scans, const std::vector<radar::RadarSensor>& sensors,
-                         bool collect_observations, bool consensus_band = false) {
-  radar::RadarOdometryOptions options;
-  if (consensus_band) options.ego_motion.refine_threshold_sigmas = 0.0;
+                         bool collect_observations) {
+  const radar::RadarOdometryOptions options;
   radar::RadarOdometry odometry(sensors, options);
   OdometryPass pass;
   radar::RunOverScans(
@@ -174,48 +171,45 @@ Status ComputeRadarOdometry(const io::DriveLog& log, const std::vector<RadarScan
                         std::to_string(sensors->size()) + " radars)");
   }
   const bool self_calibrate = options.radar_self_calibration && options.radar_calibration_file.empty();
-  OdometryPass pass = RunOdometry(scans, *sensors, self_calibrate, self_calibrate && wheel_reference != nullptr);
-  if (self_calibrate && !pass.observations.empty()) {
-    clock.Record("radar odometry, calibration pass (Step 3b reference)");
-    if (wheel_reference != nullptr) {
-      // Against a reference system: the radars' time offset is searched with the mountings, and
-      // the wheel's scale error is kept out of the radars' common Doppler scale.
-      // Two rounds, as `localizer calibrate`: the inliers of the nominal mountings' odometry are
-      // cut asymmetrically around its biased motion, so they are selected again with the first
-      // round's mountings (scan stamps as recorded, the offset searched anew).
-      const std::vector<radar::RadarSensor> nominal = *sensors;
-      radar::TimeOffsetEstimate offset;
-      radar::Calibration calibration;
-      for (int round = 0; round < 2; ++round) {
-        if (round > 0) {
-          std::vector<radar::RadarSensor> selection = calibration.Apply(nominal);
-          for (radar::RadarSensor& r : selection) r.time_offset_s = 0.0;
-          pass = RunOdometry(scans, selection, true, true);
-        }
-        calibration = radar::CalibrateOfflineAgainstReference(
-            pass.observations, nominal, [&](Timestamp t) { return wheel_reference->At(t); },
-            radar::CalibrationOptions{}, &offset);
-        radar::RenormaliseDopplerScale(nominal, &calibration);
-      }
-      *sensors = calibration.Apply(nominal);
-      char note[200];
-      std::snprintf(note, sizeof(note),
-                    "radar: mountings calibrated against the wheel speed and gyro (Step 3b offline; gyro bias "
-                    "%+.5f rad/s %s, radar time offset %+.4f s)",
-                    wheel_reference->gyro_bias_radps(), wheel_reference->bias_removed() ? "removed" : "not removed",
-                    offset.time_offset_s);
-      in->notes.push_back(note);
-    } else {
+  OdometryPass pass;
+  if (self_calibrate && wheel_reference != nullptr) {
+    // Against a reference system, as `localizer calibrate --reference wheel`: the inliers of the
+    // paper's 70 % MSAC band (no 2 sigma re-selection), two rounds, the radars' time offset
+    // searched, the wheel's scale error kept out of the radars' common Doppler scale.
+    radar::RadarOdometryOptions selection_options;
+    selection_options.ego_motion.refine_threshold_sigmas = 0.0;
+    radar::ScanCalibrationOptions scan_options;
+    scan_options.keep_common_doppler_scale = true;
+    radar::TimeOffsetEstimate offset;
+    const radar::Calibration calibration = radar::CalibrateScansAgainstReference(
+        scans, *sensors, selection_options, [&](Timestamp t) { return wheel_reference->At(t); },
+        radar::CalibrationOptions{}, scan_options, &offset);
+    *sensors = calibration.Apply(*sensors);
+    clock.Record("radar calibration against the wheel speed and gyro (Step 3b)");
+    char note[200];
+    std::snprintf(note, sizeof(note),
+                  "radar: mountings calibrated against the wheel speed and gyro (Step 3b offline; gyro bias "
+                  "%+.5f rad/s %s, radar time offset %+.4f s)",
+                  wheel_reference->gyro_bias_radps(), wheel_reference->bias_removed() ? "removed" : "not removed",
+                  offset.time_offset_s);
+    in->notes.push_back(note);
+    in->radar_calibrated = true;
+    pass = RunOdometry(scans, *sensors, false);
+  } else {
+    pass = RunOdometry(scans, *sensors, self_calibrate);
+    if (self_calibrate && !pass.observations.empty()) {
+      clock.Record("radar odometry, calibration pass (Step 3b reference)");
       const std::vector<OdometrySample>& samples = pass.samples;
-      radar::SetReferenceMotion([&](Timestamp t) { return eval::InterpolateOdometry(samples, t); }, &pass.observations);
+      radar::SetReferenceMotion([&](Timestamp t) { return eval::InterpolateOdometry(samples, t); },
+                                &pass.observations);
       const radar::Calibration calibration =
           radar::CalibrateOffline(pass.observations, *sensors, radar::CalibrationOptions{});
       *sensors = calibration.Apply(*sensors);
+      clock.Record("radar calibration solve (Step 3b)");
+      pass = RunOdometry(scans, *sensors, false);
+      in->radar_calibrated = true;
       in->notes.push_back("radar: mountings self-calibrated (Step 3b offline, radar odometry as reference)");
     }
-    clock.Record("radar calibration solve (Step 3b)");
-    pass = RunOdometry(scans, *sensors, false);
-    in->radar_calibrated = true;
   }
   for (size_t k = 0; k < pass.samples.size(); ++k) {
     in->radar_odometry.push_back(pass.samples[k]);

@@ -434,6 +434,53 @@ Calibration CalibrateOfflineAgainstReference(
   return cal;
 }
 
+void RenormaliseDopplerScale(const std::vector<RadarSensor>& nominal, Calibration* calibration) {
+  // The median ratio calibrated / nominal: a side radar whose Doppler and azimuth scales trade
+  // against each other (0.90 / 0.85 on city 102) must not move the others.
+  std::vector<double> ratios;
+  for (const SensorCalibration& c : calibration->sensors) {
+    for (const RadarSensor& s : nominal) {
+      if (s.id == c.sensor.id && s.alpha_doppler > 0.0 && c.sensor.alpha_doppler > 0.0) {
+        ratios.push_back(c.sensor.alpha_doppler / s.alpha_doppler);
+      }
+    }
+  }
+  if (ratios.empty()) return;
+  std::sort(ratios.begin(), ratios.end());
+  const size_t n = ratios.size();
+  const double median = n % 2 == 1 ? ratios[n / 2] : 0.5 * (ratios[n / 2 - 1] + ratios[n / 2]);
+  for (SensorCalibration& c : calibration->sensors) c.sensor.alpha_doppler /= median;
+}
+
+Calibration CalibrateScansAgainstReference(
+    const std::vector<RadarScan>& scans, const std::vector<RadarSensor>& initial,
+    const RadarOdometryOptions& odometry_options,
+    const std::function<std::optional<Eigen::Vector3d>(Timestamp)>& reference,
+    const CalibrationOptions& options, const ScanCalibrationOptions& scan_options,
+    TimeOffsetEstimate* offset, std::vector<CalibrationObservation>* observations) {
+  Calibration cal;
+  TimeOffsetEstimate estimate;
+  std::vector<CalibrationObservation> obs;
+  std::vector<RadarSensor> selection = initial;
+  for (int round = 0; round < std::max(1, scan_options.rounds); ++round) {
+    RadarOdometry odometry(selection, odometry_options);
+    obs.clear();
+    RunOverScans(
+        &odometry, scans, odometry_options,
+        [&](const OdometryCycle& c) { AppendCalibrationObservations(c, &obs); }, [](const Status&) {});
+    cal = CalibrateOfflineAgainstReference(obs, initial, reference, options, &estimate);
+    if (scan_options.keep_common_doppler_scale) RenormaliseDopplerScale(initial, &cal);
+    selection = cal.Apply(initial);
+    for (RadarSensor& s : selection) s.time_offset_s = 0.0;
+  }
+  if (offset != nullptr) *offset = estimate;
+  if (observations != nullptr) {
+    SetReferenceMotion([&](Timestamp t) { return reference(t + estimate.time_offset_s); }, &obs);
+    *observations = std::move(obs);
+  }
+  return cal;
+}
+
 void AppendCalibrationObservations(const OdometryCycle& cycle,
                                    std::vector<CalibrationObservation>* out) {
   if (cycle.status != OdometryStatus::kOk) return;

@@ -116,6 +116,31 @@ Calibration CalibrateOfflineAgainstReference(
     const std::function<std::optional<Eigen::Vector3d>(Timestamp)>& reference,
     const CalibrationOptions& options, TimeOffsetEstimate* offset = nullptr);
 
+// Scales every alpha_doppler of `calibration` by one factor, the median over the radars of
+// calibrated / nominal, so that the radars' common Doppler scale stays `nominal`'s and a
+// reference's speed scale error (a wheel's) does not enter it.
+void RenormaliseDopplerScale(const std::vector<RadarSensor>& nominal, Calibration* calibration);
+
+// Step 3b against a reference system from the raw scans (`localizer calibrate --reference
+// truth|wheel`, and `localizer run` with the wheel speed and gyro): `rounds` times, the radar
+// odometry (`odometry_options`) with the mountings of the round before (first: `initial`; scan
+// stamps as recorded) selects the static detections (its inliers: a band around the motion of
+// wrong mountings cuts their residuals asymmetrically, hence the rounds), and
+// CalibrateOfflineAgainstReference calibrates them, the time offset searched anew.
+// `keep_common_doppler_scale`: RenormaliseDopplerScale after each round. `offset` and
+// `observations` (both optional) receive the last round's search and observations, the latter
+// with the reference motion at their shifted stamps.
+struct ScanCalibrationOptions {
+  int rounds = 2;
+  bool keep_common_doppler_scale = false;
+};
+Calibration CalibrateScansAgainstReference(
+    const std::vector<RadarScan>& scans, const std::vector<RadarSensor>& initial,
+    const RadarOdometryOptions& odometry_options,
+    const std::function<std::optional<Eigen::Vector3d>(Timestamp)>& reference,
+    const CalibrationOptions& options, const ScanCalibrationOptions& scan_options,
+    TimeOffsetEstimate* offset = nullptr, std::vector<CalibrationObservation>* observations = nullptr);
+
 // One scan's estimate (the online path's per-cycle step). Returns false when the scan is too
 // small or the problem does not converge.
 bool CalibrateScan(const CalibrationObservation& observation, const RadarSensor& initial,

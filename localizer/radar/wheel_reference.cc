@@ -102,22 +102,4 @@ std::optional<Eigen::Vector3d> WheelReference::At(Timestamp t) const {
   return m;
 }
 
-void RenormaliseDopplerScale(const std::vector<RadarSensor>& nominal, Calibration* calibration) {
-  // The median ratio calibrated / nominal: a side radar whose Doppler and azimuth scales trade
-  // against each other (0.90 / 0.85 on city 102) must not move the others.
-  std::vector<double> ratios;
-  for (const SensorCalibration& c : calibration->sensors) {
-    for (const RadarSensor& s : nominal) {
-      if (s.id == c.sensor.id && s.alpha_doppler > 0.0 && c.sensor.alpha_doppler > 0.0) {
-        ratios.push_back(c.sensor.alpha_doppler / s.alpha_doppler);
-      }
-    }
-  }
-  if (ratios.empty()) return;
-  std::sort(ratios.begin(), ratios.end());
-  const size_t n = ratios.size();
-  const double median = n % 2 == 1 ? ratios[n / 2] : 0.5 * (ratios[n / 2 - 1] + ratios[n / 2]);
-  for (SensorCalibration& c : calibration->sensors) c.sensor.alpha_doppler /= median;
-}
-
 }  // namespace rl::radar

@@ -61,9 +61,4 @@ class WheelReference {
   bool from_gyro_ = false;
 };
 
-// Scales every alpha_doppler of `calibration` by one factor, the median over the radars of
-// calibrated / nominal, so that the radars' common Doppler scale stays drive.json's and the
-// wheel's scale error does not enter it.
-void RenormaliseDopplerScale(const std::vector<RadarSensor>& nominal, Calibration* calibration);
-
 }  // namespace rl::radar
