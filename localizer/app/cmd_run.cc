@@ -87,9 +87,11 @@ int RunRunCommand(int argc, const char* const* argv) {
   flags.AddString("odometry", &args.odometry, "radar odometry file (odometry.csv) to use instead of computing it");
   flags.AddString("features", &args.features, "radar features file (features.csv) to use instead of computing them");
   flags.AddString("radar-calibration-reference", &args.radar_calibration_reference,
-                  "auto | radar: reference of the radar self-calibration (Step 3b). auto: the wheel speed and gyro "
-                  "when wheel and imu are among --sensors and in the drive, else the radar odometry itself; radar: "
-                  "always the radar odometry (which cannot see a yaw-rate error k vx or a common rotation)");
+                  "auto | registration | radar: reference of the radar self-calibration (Step 3b). auto: the wheel "
+                  "speed and gyro when wheel and imu are among --sensors and in the drive, else as registration; "
+                  "registration: the radar odometry corrected by the yaw-rate error k vx and side velocity that "
+                  "the registration of aggregated windows a few metres apart measures; radar: the radar odometry "
+                  "as it is (which cannot see k vx or a common rotation)");
   flags.AddString("radar-calibration", &args.radar_calibration,
                   "radar calibration file (localizer calibrate, e.g. --reference wheel) for the radar odometry and "
                   "features instead of the self-calibration against the radar odometry");
@@ -207,11 +209,13 @@ int RunRunCommand(int argc, const char* const* argv) {
   input_options.odometry_file = args.odometry;
   input_options.features_file = args.features;
   input_options.radar_calibration_file = args.radar_calibration;
-  if (args.radar_calibration_reference != "auto" && args.radar_calibration_reference != "radar") {
-    return fail(InvalidArgumentError("--radar-calibration-reference must be auto or radar, is '" +
-                                     args.radar_calibration_reference + "'"));
+  const std::string& reference = args.radar_calibration_reference;
+  if (reference != "auto" && reference != "registration" && reference != "radar") {
+    return fail(InvalidArgumentError("--radar-calibration-reference must be auto, registration or radar, is '" +
+                                     reference + "'"));
   }
-  input_options.radar_calibration_reference_wheel = args.radar_calibration_reference == "auto";
+  input_options.radar_calibration_reference_wheel = reference == "auto";
+  input_options.radar_calibration_reference_registration = reference != "radar";
   input_options.feature_threads = static_cast<int>(args.feature_threads);
   end_phase("open drive, load map");
   auto inputs = LoadRunInputs(*log, *sensors, **projection, input_options, progress);

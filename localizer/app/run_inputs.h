@@ -14,6 +14,7 @@
 #include "common/geodesy.h"
 #include "common/status.h"
 #include "localizer/io/drive_log.h"
+#include "localizer/radar/scan_registration.h"
 #include "localizer/slam/slam_types.h"
 
 namespace rl::app {
@@ -40,6 +41,12 @@ struct RunInputOptions {
   // the common rotation that the radar odometry as its own reference cannot. Off: always the
   // radar odometry.
   bool radar_calibration_reference_wheel = true;
+  // Without the wheel and gyro: the radar odometry corrected by the yaw-rate error k v_x and
+  // side velocity delta v_x that the registration of aggregated windows a few metres apart
+  // measures (radar/scan_registration.h). Off: the radar odometry as it is.
+  bool radar_calibration_reference_registration = true;
+  int registration_lag_windows = 2;  // Pairs: each window and the one this many strides before.
+  int registration_rounds = 2;
   // A calibration file (rl-radar-calibration/1, from `localizer calibrate`, e.g. against the
   // vehicle's wheel speed and gyro) for the radar odometry and features instead of the
   // self-calibration; its time offset is applied to the scan stamps. Empty: none.
@@ -49,7 +56,7 @@ struct RunInputOptions {
   // yaw rate 0.5-0.9 deg/s, v_x 0.015-0.03 m/s rms against the truth).
   double radar_min_sigma_vx_mps = 0.03;
   double radar_min_sigma_vy_mps = 0.05;
-  double radar_min_sigma_yaw_rate_radps = 0.012;
+  double radar_min_sigma_yaw_rate_radps = 0.004;
   // Threads for the radar feature extraction (paper Sec. III-C, one 400 ms window per task; the
   // windows are independent, so the features and their order do not depend on it). 0: as many
   // as the machine has cores, at most 2.
@@ -72,6 +79,8 @@ struct RunInputs {
   bool radar_odometry_computed = false;
   bool radar_features_computed = false;
   bool radar_calibrated = false;                    // Step 3b ran, or radar_calibration_file was read.
+  // The registration reference's estimate of the self-calibrated odometry's errors, when used.
+  std::vector<radar::OdometryDriftEstimate> radar_drift;  // One per round.
   int radar_features = 0;
   int landmark_observations = 0;
   std::vector<std::string> notes;                   // What was used, what was absent.

@@ -8,6 +8,7 @@ add_library(rl_radar
   calibration.cc
   wheel_reference.cc
   calibration_json.cc
+  scan_registration.cc
   # Landmark features (Sec. III-C): aggregation, OPTICS, line MSAC.
   aggregation.cc
   optics.cc
