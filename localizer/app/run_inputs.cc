@@ -188,6 +188,20 @@ void CorrectByRegistration(const io::DriveLog& log, const std::vector<RadarScan>
       in->notes.push_back(note);
       return;
     }
+    // Errors within 2 sigma of zero are not corrected; none left: done.
+    if (std::abs(drift.yaw_rate_per_speed_rad_per_m) < 2.0 * drift.sigma_k_rad_per_m) {
+      drift.yaw_rate_per_speed_rad_per_m = 0.0;
+    }
+    if (std::abs(drift.yaw_rate_scale_error) < 2.0 * drift.sigma_scale) drift.yaw_rate_scale_error = 0.0;
+    if (drift.yaw_rate_per_speed_rad_per_m == 0.0 && drift.yaw_rate_scale_error == 0.0 &&
+        drift.side_velocity_per_speed_rad == 0.0) {
+      std::snprintf(note, sizeof(note),
+                    "radar: registration reference round %d: no yaw-rate or side-velocity error beyond 2 sigma "
+                    "(%d of %zu pairs, %d straight cycles)",
+                    round + 1, drift.pairs_used, pairs.size(), straight);
+      in->notes.push_back(note);
+      return;
+    }
     radar::RadarOdometryOptions selection_options;
     selection_options.ego_motion.refine_threshold_sigmas = 0.0;
     radar::ScanCalibrationOptions scan_options;
@@ -207,9 +221,11 @@ void CorrectByRegistration(const io::DriveLog& log, const std::vector<RadarScan>
     in->radar_drift.push_back(drift);
     std::snprintf(note, sizeof(note),
                   "radar: mountings calibrated against the registered windows (Step 3b), round %d: yaw-rate error "
-                  "k %+.5f +- %.5f rad/m (%d of %zu pairs), side velocity delta %+.5f rad (%d straight cycles)",
-                  round + 1, drift.yaw_rate_per_speed_rad_per_m, drift.sigma_k_rad_per_m, drift.pairs_used,
-                  pairs.size(), drift.side_velocity_per_speed_rad, straight);
+                  "k %+.5f +- %.5f rad/m and scale %+.4f +- %.4f%s (%d of %zu pairs), side velocity delta %+.5f rad "
+                  "(%d straight cycles)",
+                  round + 1, drift.yaw_rate_per_speed_rad_per_m, drift.sigma_k_rad_per_m, drift.yaw_rate_scale_error,
+                  drift.sigma_scale, drift.scale_estimated ? "" : " (too few turns)", drift.pairs_used, pairs.size(),
+                  drift.side_velocity_per_speed_rad, straight);
     in->notes.push_back(note);
   }
 }

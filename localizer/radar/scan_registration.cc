@@ -73,7 +73,7 @@ Status ScanRegistrationOptions::Validate() const {
 
 Status OdometryDriftOptions::Validate() const {
   if (!(min_travel_m >= 0.0) || !(max_travel_m > min_travel_m) || !(sigma_yaw_rad > 0.0) ||
-      !(huber_k > 0.0) || !(outlier_k > huber_k) || min_pairs < 2) {
+      !(huber_k > 0.0) || !(outlier_k > huber_k) || min_pairs < 2 || !(min_total_turn_rad >= 0.0)) {
     return InvalidArgumentError(
         "OdometryDriftOptions: 0 <= min_travel_m < max_travel_m, positive sigmas, outlier_k > huber_k > 0, "
         "min_pairs >= 2");
@@ -182,9 +182,11 @@ std::vector<WindowPair> RegisterWindowPairs(const std::vector<RadarScan>& scans,
 OdometryDriftEstimate EstimateOdometryDrift(const std::vector<WindowPair>& pairs,
                                             const OdometryDriftOptions& options) {
   OdometryDriftEstimate out;
-  // Per pair: the distance d and the yaw residual, odometry minus registration.
+  // Per pair: the regressors (distance d, the odometry's heading change) and the yaw residual,
+  // odometry minus registration.
   struct Row {
-    double d, r_yaw;
+    Eigen::Vector2d j;
+    double r_yaw;
   };
   std::vector<Row> rows;
   for (const WindowPair& p : pairs) {
@@ -192,41 +194,54 @@ OdometryDriftEstimate EstimateOdometryDrift(const std::vector<WindowPair>& pairs
     ++out.pairs_registered;
     const double d = p.T_a_b_odometry.translation().norm();
     if (d < options.min_travel_m || d > options.max_travel_m) continue;
-    rows.push_back({d, WrapAngle(p.T_a_b_odometry.yaw() - p.registration.T_a_b.yaw())});
+    rows.push_back({Eigen::Vector2d(d, p.T_a_b_odometry.yaw()),
+                    WrapAngle(p.T_a_b_odometry.yaw() - p.registration.T_a_b.yaw())});
   }
-  // Iteratively reweighted least squares of r_yaw = k d (Huber weights at a MAD scale), pairs
-  // beyond outlier_k scales dropped for the next round.
-  double scale = options.sigma_yaw_rad, k = 0.0, information = 0.0;
+  // Iteratively reweighted least squares of r_yaw = k d + s dpsi (Huber weights at a MAD
+  // scale), pairs beyond outlier_k scales dropped for the next round. Without turns s is not
+  // estimated (held at 0).
+  double scale = options.sigma_yaw_rad;
+  Eigen::Vector2d theta = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d normal = Eigen::Matrix2d::Zero();
   std::vector<bool> keep(rows.size(), true);
   int used = 0;
+  double turned = 0.0;
+  for (const Row& r : rows) turned += std::abs(r.j[1]);
+  const bool with_scale = turned >= options.min_total_turn_rad;
   for (int iteration = 0; iteration < 10; ++iteration) {
-    double normal = 0.0, rhs = 0.0;
+    normal.setZero();
+    Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
     used = 0;
     for (size_t i = 0; i < rows.size(); ++i) {
       if (!keep[i]) continue;
-      const double e = std::abs(rows[i].r_yaw - k * rows[i].d) / scale;
+      const Eigen::Vector2d j = with_scale ? rows[i].j : Eigen::Vector2d(rows[i].j[0], 0.0);
+      const double e = std::abs(rows[i].r_yaw - j.dot(theta)) / scale;
       const double w = (e <= options.huber_k ? 1.0 : options.huber_k / e) / (scale * scale);
-      normal += w * rows[i].d * rows[i].d;
-      rhs += w * rows[i].d * rows[i].r_yaw;
+      normal += w * j * j.transpose();
+      rhs += w * j * rows[i].r_yaw;
       ++used;
     }
-    if (used < options.min_pairs || !(normal > 0.0)) {
+    if (!with_scale) normal(1, 1) = 1.0;  // s held at 0.
+    if (used < options.min_pairs || !(normal.determinant() > 0.0)) {
       out.pairs_used = used;
       return out;
     }
-    k = rhs / normal;
-    information = normal;
+    theta = normal.ldlt().solve(rhs);
     std::vector<double> residuals;
     for (size_t i = 0; i < rows.size(); ++i) {
-      if (keep[i]) residuals.push_back(std::abs(rows[i].r_yaw - k * rows[i].d));
+      if (keep[i]) residuals.push_back(std::abs(rows[i].r_yaw - rows[i].j.dot(theta)));
     }
     scale = std::max(1e-5, 1.4826 * Median(residuals));
     for (size_t i = 0; i < rows.size(); ++i) {
-      keep[i] = std::abs(rows[i].r_yaw - k * rows[i].d) <= options.outlier_k * scale;
+      keep[i] = std::abs(rows[i].r_yaw - rows[i].j.dot(theta)) <= options.outlier_k * scale;
     }
   }
-  out.yaw_rate_per_speed_rad_per_m = k;
-  out.sigma_k_rad_per_m = 1.0 / std::sqrt(information);
+  const Eigen::Matrix2d covariance = normal.inverse();
+  out.yaw_rate_per_speed_rad_per_m = theta[0];
+  out.yaw_rate_scale_error = theta[1];
+  out.sigma_k_rad_per_m = std::sqrt(std::max(0.0, covariance(0, 0)));
+  out.sigma_scale = with_scale ? std::sqrt(std::max(0.0, covariance(1, 1))) : 0.0;
+  out.scale_estimated = with_scale;
   out.yaw_scale_rad = scale;
   out.pairs_used = used;
   out.estimated = used >= options.min_pairs;
@@ -247,7 +262,8 @@ double EstimateSideVelocityRatio(const std::vector<OdometrySample>& odometry, co
 }
 
 Eigen::Vector3d CorrectTwist(const Eigen::Vector3d& omega_vx_vy, const OdometryDriftEstimate& drift) {
-  return {omega_vx_vy[0] - drift.yaw_rate_per_speed_rad_per_m * omega_vx_vy[1], omega_vx_vy[1],
+  return {(omega_vx_vy[0] - drift.yaw_rate_per_speed_rad_per_m * omega_vx_vy[1]) / (1.0 + drift.yaw_rate_scale_error),
+          omega_vx_vy[1],
           omega_vx_vy[2] - drift.side_velocity_per_speed_rad * omega_vx_vy[1]};
 }
 

@@ -15,9 +15,10 @@
 // pose, with nearest neighbours on a hash grid and shrinking gates (radar points are sparse and
 // noisy: range 0.15 m, azimuth 0.5 deg, i.e. 0.3 m across at 35 m).
 // EstimateOdometryDrift: the robust regression of the odometry's heading errors of many
-// registered pairs on the distance d travelled, yaw_odometry - yaw_registered = k d; with delta
+// registered pairs on the distance d travelled and the heading change dpsi,
+// yaw_odometry - yaw_registered = k d + s dpsi; with delta
 // from the vehicle model (EstimateSideVelocityRatio) the odometry corrected by omega -= k v_x,
-// v_y -= delta v_x is a reference for
+// v_y -= delta v_x (and omega /= 1 + s) is a reference for
 // CalibrateScansAgainstReference (localizer run with radar alone, localizer calibrate
 // --reference registration).
 
@@ -89,20 +90,28 @@ struct OdometryDriftOptions {
   double huber_k = 1.5;
   double outlier_k = 4.0;             // Pairs beyond this many scales are dropped.
   int min_pairs = 20;
+  // The yaw-rate scale error is estimated only when the used pairs turn this much in all (rad).
+  double min_total_turn_rad = 3.0;
   Status Validate() const;
 };
 
 struct OdometryDriftEstimate {
   double yaw_rate_per_speed_rad_per_m = 0.0;  // k: the odometry's yaw rate is omega + k v_x.
   double side_velocity_per_speed_rad = 0.0;   // delta: its v_y is v_y + delta v_x.
-  double sigma_k_rad_per_m = 0.0;             // 1-sigma of k.
+  double yaw_rate_scale_error = 0.0;          // s: its yaw rate is (1 + s) omega + k v_x.
+  double sigma_k_rad_per_m = 0.0;             // 1-sigma of k and of s.
+  double sigma_scale = 0.0;
+  bool scale_estimated = false;               // The pairs turned enough (else s = 0).
   double yaw_scale_rad = 0.0;                 // Robust residual scale of the fit.
   int pairs_registered = 0;                   // With registration.ok.
   int pairs_used = 0;                         // Within the travel limits, not outliers.
   bool estimated = false;                     // At least min_pairs used.
 };
 
-// k from the registered pairs (side_velocity_per_speed_rad left 0).
+// k and s from the registered pairs, r_yaw = k d + s dpsi for the odometry's distance d and
+// heading change dpsi of each pair (side_velocity_per_speed_rad left 0). s: self-calibration
+// cannot see a common scaling of the radars' positions either (omega r_j stays the same with
+// r_j (1 + s) and omega / (1 + s)).
 OdometryDriftEstimate EstimateOdometryDrift(const std::vector<WindowPair>& pairs,
                                             const OdometryDriftOptions& options);
 
@@ -120,7 +129,7 @@ struct SideVelocityOptions {
 double EstimateSideVelocityRatio(const std::vector<OdometrySample>& odometry, const SideVelocityOptions& options,
                                  int* samples_used = nullptr);
 
-// The odometry twist (omega, v_x, v_y) corrected by a drift estimate: omega - k v_x,
+// The odometry twist (omega, v_x, v_y) corrected by a drift estimate: (omega - k v_x) / (1 + s),
 // v_y - delta v_x.
 Eigen::Vector3d CorrectTwist(const Eigen::Vector3d& omega_vx_vy, const OdometryDriftEstimate& drift);
 

@@ -96,6 +96,10 @@ struct GraphLocalizerOptions {
   // Map association.
   int min_observations_for_map = 2;      // More: fewer transient objects matched, later use.
   double map_search_radius_m = 5.0;      // Plus 3 sigma of the landmark's position.
+  // Map association of landmark lines: the map segment must overlap the landmark's extent
+  // within this margin (m), and their directions differ by at most this angle (rad).
+  double map_line_extent_margin_m = 2.0;
+  double map_line_max_angle_rad = 0.1;
   double map_consistency_chi2 = 25.0;    // After a solve, a map prior worse than this is dropped.
   int confirm_observations = 3;          // Landmarks seen fewer times are forgotten when they leave.
   double new_landmark_min_chi2 = 25.0;   // No new landmark this close to an existing one.

@@ -242,6 +242,11 @@ void GraphLocalizer::AssociateToMap(Timestamp t, const Eigen::Matrix3d& pose_cov
     std::vector<MapCandidate> target_geometry;  // Best segment per (query, map landmark).
     std::map<std::pair<int, int>, int> pair_index;
   };
+  // A landmark line matches a map wall only where they overlap (a collinear wall beyond the
+  // map segment's end is another wall, or an unmapped one) and run near parallel.
+  AssociationOptions map_line_options = options_.association;
+  map_line_options.line_extent_margin_m = options_.map_line_extent_margin_m;
+  map_line_options.line_max_angle_rad = options_.map_line_max_angle_rad;
   std::array<KindCandidates, 2> candidates;  // Decided alone.
   std::array<KindCandidates, 2> radar_candidates;  // Decided by the consensus.
   const std::array<ObservationKind, 2> kinds = {ObservationKind::kPoint, ObservationKind::kLine};
@@ -278,7 +283,7 @@ void GraphLocalizer::AssociateToMap(Timestamp t, const Eigen::Matrix3d& pose_cov
           chi2 = PointChi2(s.value, lm_var * Eigen::Matrix2d::Identity(), map_->SegmentOf(c).a,
                            map_var * Eigen::Matrix2d::Identity());
         } else {
-          chi2 = LineToMapSegmentChi2(s, map_->SegmentOf(c), std::sqrt(lm_var + map_var), options_.association);
+          chi2 = LineToMapSegmentChi2(s, map_->SegmentOf(c), std::sqrt(lm_var + map_var), map_line_options);
         }
         if (!(chi2 <= options_.association.gate_chi2)) continue;
         // One pair per map landmark (the best of its segments).
