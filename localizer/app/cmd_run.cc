@@ -36,7 +36,7 @@ struct RunArgs {
   int64_t feature_threads = 0;
   double rate_hz = 20.0;
   bool quiet = false;
-  bool map_consensus = false;
+  bool map_consensus = false, no_map_consensus = false;
   // Map service (--map http://...).
   std::string map_cache, queue_dir, vehicle_id = "vehicle", drive_id, token;
   bool push = false, no_push = false;
@@ -107,7 +107,9 @@ int RunRunCommand(int argc, const char* const* argv) {
                   "velocity delta vx (DELTA in deg) (default 0,0: not estimated; e.g. 0.573,1)");
   flags.AddBool("quiet", &args.quiet, "no progress output");
   flags.AddBool("map-consensus", &args.map_consensus,
-                "radar map associations must agree on one rigid correction of the window (map_consensus.h; off by default)");
+                "radar map associations must agree on one rigid correction of the window (map_consensus.h); default: "
+                "on where no lidar is used");
+  flags.AddBool("no-map-consensus", &args.no_map_consensus, "radar map associations are decided one by one");
   flags.AddString("map-cache", &args.map_cache, "tile cache folder for --map http:// (default: OUT/map_cache)");
   flags.AddDouble("map-wait", &args.map_wait_s, "seconds to wait for the map server before the first cycle");
   flags.AddBool("push", &args.push, "push observation batches to the map server (default with --map http://)");
@@ -152,7 +154,16 @@ int RunRunCommand(int argc, const char* const* argv) {
   slam::GraphLocalizerOptions options;
   options.window.max_poses = static_cast<int>(args.window);
   options.record_map_events = true;  // map_associations.csv
-  options.map_consensus_enabled = args.map_consensus;
+  // The consensus of the radar map associations (map_consensus.h): on by default where no
+  // lidar takes part (radar alone, radar and camera: the radar's map associations are what
+  // holds the pose there, and a single wrong one of a batch turned the heading by 5 deg), off
+  // with lidar, whose associations hold the pose and which the consensus gains nothing from.
+  bool lidar_used = false;
+  for (const SensorInfo& s : log->info().sensors) lidar_used = lidar_used || (s.type == SensorType::kLidar && sensors->lidar);
+  if (args.map_consensus && args.no_map_consensus) {
+    return fail(InvalidArgumentError("--map-consensus and --no-map-consensus exclude each other"));
+  }
+  options.map_consensus_enabled = args.map_consensus || (!args.no_map_consensus && !lidar_used);
   if (!args.radar_line_model.empty()) {
     auto v = ParseNumberList(args.radar_line_model, "--radar-line-model", 2);
     if (!v.ok()) return fail(v.status());

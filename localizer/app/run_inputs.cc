@@ -179,7 +179,7 @@ void CorrectByRegistration(const io::DriveLog& log, const std::vector<RadarScan>
     radar::OdometryDriftEstimate drift = radar::EstimateOdometryDrift(pairs, drift_options);
     int straight = 0;
     drift.side_velocity_per_speed_rad = radar::EstimateSideVelocityRatio(samples, {}, &straight);
-    char note[320];
+    char note[480];
     if (!drift.estimated) {
       std::snprintf(note, sizeof(note),
                     "radar: registration reference round %d not used: %d of %zu window pairs registered, %d "
@@ -188,6 +188,13 @@ void CorrectByRegistration(const io::DriveLog& log, const std::vector<RadarScan>
       in->notes.push_back(note);
       return;
     }
+    char estimate[200];
+    std::snprintf(estimate, sizeof(estimate),
+                  "yaw-rate error k %+.5f +- %.5f rad/m, scale %+.4f +- %.4f%s (%d of %zu pairs), side velocity "
+                  "delta %+.5f rad (%d straight cycles)",
+                  drift.yaw_rate_per_speed_rad_per_m, drift.sigma_k_rad_per_m, drift.yaw_rate_scale_error,
+                  drift.sigma_scale, drift.scale_estimated ? "" : " (too few turns)", drift.pairs_used, pairs.size(),
+                  drift.side_velocity_per_speed_rad, straight);
     // Errors within 2 sigma of zero are not corrected; none left: done.
     if (std::abs(drift.yaw_rate_per_speed_rad_per_m) < 2.0 * drift.sigma_k_rad_per_m) {
       drift.yaw_rate_per_speed_rad_per_m = 0.0;
@@ -195,10 +202,8 @@ void CorrectByRegistration(const io::DriveLog& log, const std::vector<RadarScan>
     if (std::abs(drift.yaw_rate_scale_error) < 2.0 * drift.sigma_scale) drift.yaw_rate_scale_error = 0.0;
     if (drift.yaw_rate_per_speed_rad_per_m == 0.0 && drift.yaw_rate_scale_error == 0.0 &&
         drift.side_velocity_per_speed_rad == 0.0) {
-      std::snprintf(note, sizeof(note),
-                    "radar: registration reference round %d: no yaw-rate or side-velocity error beyond 2 sigma "
-                    "(%d of %zu pairs, %d straight cycles)",
-                    round + 1, drift.pairs_used, pairs.size(), straight);
+      std::snprintf(note, sizeof(note), "radar: registration reference round %d: no error beyond 2 sigma: %s",
+                    round + 1, estimate);
       in->notes.push_back(note);
       return;
     }
@@ -220,12 +225,10 @@ void CorrectByRegistration(const io::DriveLog& log, const std::vector<RadarScan>
     *pass = RunOdometry(scans, *sensors, false);
     in->radar_drift.push_back(drift);
     std::snprintf(note, sizeof(note),
-                  "radar: mountings calibrated against the registered windows (Step 3b), round %d: yaw-rate error "
-                  "k %+.5f +- %.5f rad/m and scale %+.4f +- %.4f%s (%d of %zu pairs), side velocity delta %+.5f rad "
-                  "(%d straight cycles)",
-                  round + 1, drift.yaw_rate_per_speed_rad_per_m, drift.sigma_k_rad_per_m, drift.yaw_rate_scale_error,
-                  drift.sigma_scale, drift.scale_estimated ? "" : " (too few turns)", drift.pairs_used, pairs.size(),
-                  drift.side_velocity_per_speed_rad, straight);
+                  "radar: mountings calibrated against the registered windows (Step 3b), round %d: %s; corrected: "
+                  "k %+.5f rad/m, scale %+.4f, delta %+.5f rad",
+                  round + 1, estimate, drift.yaw_rate_per_speed_rad_per_m, drift.yaw_rate_scale_error,
+                  drift.side_velocity_per_speed_rad);
     in->notes.push_back(note);
   }
 }

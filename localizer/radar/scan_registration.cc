@@ -182,7 +182,7 @@ std::vector<WindowPair> RegisterWindowPairs(const std::vector<RadarScan>& scans,
 OdometryDriftEstimate EstimateOdometryDrift(const std::vector<WindowPair>& pairs,
                                             const OdometryDriftOptions& options) {
   OdometryDriftEstimate out;
-  // Per pair: the regressors (distance d, the odometry's heading change) and the yaw residual,
+  // Per pair: the regressors (distance d, the registered heading change) and the yaw residual,
   // odometry minus registration.
   struct Row {
     Eigen::Vector2d j;
@@ -194,7 +194,7 @@ OdometryDriftEstimate EstimateOdometryDrift(const std::vector<WindowPair>& pairs
     ++out.pairs_registered;
     const double d = p.T_a_b_odometry.translation().norm();
     if (d < options.min_travel_m || d > options.max_travel_m) continue;
-    rows.push_back({Eigen::Vector2d(d, p.T_a_b_odometry.yaw()),
+    rows.push_back({Eigen::Vector2d(d, p.registration.T_a_b.yaw()),
                     WrapAngle(p.T_a_b_odometry.yaw() - p.registration.T_a_b.yaw())});
   }
   // Iteratively reweighted least squares of r_yaw = k d + s dpsi (Huber weights at a MAD
@@ -207,7 +207,7 @@ OdometryDriftEstimate EstimateOdometryDrift(const std::vector<WindowPair>& pairs
   int used = 0;
   double turned = 0.0;
   for (const Row& r : rows) turned += std::abs(r.j[1]);
-  const bool with_scale = turned >= options.min_total_turn_rad;
+  bool with_scale = turned >= options.min_total_turn_rad;
   for (int iteration = 0; iteration < 10; ++iteration) {
     normal.setZero();
     Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
@@ -220,6 +220,12 @@ OdometryDriftEstimate EstimateOdometryDrift(const std::vector<WindowPair>& pairs
       normal += w * j * j.transpose();
       rhs += w * j * rows[i].r_yaw;
       ++used;
+    }
+    // Turns only where the car drives far (d and dpsi nearly collinear): s is not estimated.
+    if (with_scale && normal(0, 1) * normal(0, 1) > 0.99 * normal(0, 0) * normal(1, 1)) {
+      with_scale = false;
+      theta.setZero();
+      continue;
     }
     if (!with_scale) normal(1, 1) = 1.0;  // s held at 0.
     if (used < options.min_pairs || !(normal.determinant() > 0.0)) {

@@ -91,7 +91,7 @@ struct OdometryDriftOptions {
   double outlier_k = 4.0;             // Pairs beyond this many scales are dropped.
   int min_pairs = 20;
   // The yaw-rate scale error is estimated only when the used pairs turn this much in all (rad).
-  double min_total_turn_rad = 3.0;
+  double min_total_turn_rad = 1.0;
   Status Validate() const;
 };
 
@@ -109,7 +109,7 @@ struct OdometryDriftEstimate {
 };
 
 // k and s from the registered pairs, r_yaw = k d + s dpsi for the odometry's distance d and
-// heading change dpsi of each pair (side_velocity_per_speed_rad left 0). s: self-calibration
+// the registered heading change dpsi of each pair (side_velocity_per_speed_rad left 0). s: self-calibration
 // cannot see a common scaling of the radars' positions either (omega r_j stays the same with
 // r_j (1 + s) and omega / (1 + s)).
 OdometryDriftEstimate EstimateOdometryDrift(const std::vector<WindowPair>& pairs,
