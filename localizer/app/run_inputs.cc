@@ -210,6 +210,7 @@ void CorrectByRegistration(const io::DriveLog& log, const std::vector<RadarScan>
     radar::RadarOdometryOptions selection_options;
     selection_options.ego_motion.refine_threshold_sigmas = 0.0;
     radar::ScanCalibrationOptions scan_options;
+    scan_options.rounds = 1;  // The inliers of the mountings of the round before.
     scan_options.keep_common_doppler_scale = true;
     radar::CalibrationOptions calibration_options;
     calibration_options.max_time_offset_s = 0.0;  // The reference runs on the radars' own clock.

@@ -46,14 +46,16 @@ struct RunInputOptions {
   // measures (radar/scan_registration.h). Off: the radar odometry as it is.
   bool radar_calibration_reference_registration = true;
   int registration_lag_windows = 2;  // Pairs: each window and the one this many strides before.
-  int registration_rounds = 2;
+  int registration_rounds = 3;
   // A calibration file (rl-radar-calibration/1, from `localizer calibrate`, e.g. against the
   // vehicle's wheel speed and gyro) for the radar odometry and features instead of the
   // self-calibration; its time offset is applied to the scan stamps. Empty: none.
   std::string radar_calibration_file;
   // Floors on the radar odometry's 1-sigma: its covariance holds the detection noise only, not
-  // the mounting and scale errors left after calibration (measured on the simulated city drive:
-  // yaw rate 0.5-0.9 deg/s, v_x 0.015-0.03 m/s rms against the truth).
+  // the mounting and scale errors left after calibration (measured on the simulated city drives
+  // after the registration or wheel reference: yaw rate 0.27-0.5 deg/s rms against the truth,
+  // nearly white at 20 Hz: 0.1 deg of heading per 2 s; 0.012 rad/s let the landmarks turn the
+  // heading 4.6 deg in 16 s).
   double radar_min_sigma_vx_mps = 0.03;
   double radar_min_sigma_vy_mps = 0.05;
   double radar_min_sigma_yaw_rate_radps = 0.004;

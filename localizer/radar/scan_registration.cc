@@ -59,7 +59,8 @@ double Median(std::vector<double> v) {
 
 Status ScanRegistrationOptions::Validate() const {
   if (!(max_range_m > 0.0) || !(max_position_sigma_m > 0.0) || gates_m.empty() || iterations_per_gate < 1 ||
-      min_correspondences < 3 || !(min_inlier_fraction >= 0.0 && min_inlier_fraction <= 1.0) ||
+      min_correspondences < 3 || max_source_points < min_correspondences ||
+      !(min_inlier_fraction >= 0.0 && min_inlier_fraction <= 1.0) ||
       !(max_correction_m > 0.0) || !(max_correction_rad > 0.0)) {
     return InvalidArgumentError(
         "ScanRegistrationOptions: ranges, sigmas and corrections must be positive, gates non-empty, "
@@ -101,19 +102,24 @@ PointRegistration RegisterPoints(const std::vector<Eigen::Vector2d>& target,
       source.size() < static_cast<size_t>(options.min_correspondences)) {
     return out;
   }
-  const double cell_m = *std::max_element(options.gates_m.begin(), options.gates_m.end());
-  const PointGrid grid(target, cell_m);
+  // Every stride-th source point: a window holds 2000-4000 static points, a few hundred fix
+  // three parameters.
+  const size_t stride = std::max<size_t>(
+      1, (source.size() + static_cast<size_t>(options.max_source_points) - 1) / static_cast<size_t>(options.max_source_points));
+  std::vector<Eigen::Vector2d> sampled;
+  for (size_t i = 0; i < source.size(); i += stride) sampled.push_back(source[i]);
   SE2 T = initial;
   int n = 0;
   double sum_d2 = 0.0;
   for (double gate : options.gates_m) {
+    const PointGrid grid(target, gate);  // Cells of the gate: the 3 x 3 around a point cover it.
     for (int iteration = 0; iteration < options.iterations_per_gate; ++iteration) {
       // Correspondences at the current pose; the closed-form rigid fit (2-D Procrustes).
       Eigen::Vector2d mean_s = Eigen::Vector2d::Zero(), mean_t = Eigen::Vector2d::Zero();
       std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> matches;
-      matches.reserve(source.size());
+      matches.reserve(sampled.size());
       sum_d2 = 0.0;
-      for (const Eigen::Vector2d& s : source) {
+      for (const Eigen::Vector2d& s : sampled) {
         const Eigen::Vector2d q = T * s;
         const int j = grid.Nearest(q, gate);
         if (j < 0) continue;
@@ -142,7 +148,7 @@ PointRegistration RegisterPoints(const std::vector<Eigen::Vector2d>& target,
   }
   out.T_a_b = T;
   out.correspondences = n;
-  out.inlier_fraction = static_cast<double>(n) / static_cast<double>(source.size());
+  out.inlier_fraction = static_cast<double>(n) / static_cast<double>(sampled.size());
   out.rms_m = n > 0 ? std::sqrt(sum_d2 / n) : 0.0;
   const SE2 correction = initial.Inverse() * T;
   out.ok = n >= options.min_correspondences && out.inlier_fraction >= options.min_inlier_fraction &&

@@ -41,6 +41,7 @@ struct ScanRegistrationOptions {
   std::vector<double> gates_m = {2.0, 1.0, 0.6};
   int iterations_per_gate = 8;
   int min_correspondences = 40;        // Fewer in the last stage: the registration failed.
+  int max_source_points = 1500;        // The source is thinned to about this many points.
   double min_inlier_fraction = 0.3;    // Of the source points within the last gate.
   // A registration that moves the odometry's pose by more than this is taken as a failure
   // (a wrong local minimum, e.g. a shift by one pole spacing).
