@@ -7,12 +7,15 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <ctime>
+#include <random>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
 #include "localizer/radar/ego_motion_tracker.h"
+#include "localizer/radar/scan_registration.h"
 #include "tests/helpers/radar_scene.h"
 
 namespace {
@@ -88,6 +91,44 @@ void BM_NaiveCycle(benchmark::State& state) { RunCycles(state, RadarOdometryOpti
 
 BENCHMARK(BM_KellnerCycle)->Arg(100)->Arg(150)->Arg(200)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NaiveCycle)->Arg(150)->Unit(benchmark::kMicrosecond);
+
+// The registration of two aggregated windows (scan_registration.h, the reference of Step 3b
+// without wheel and gyro): a street of building fronts and poles, 3000 static points per
+// window with 0.15 m noise, 7 m apart, the odometry's guess 2 deg and 0.4 m off; the argument
+// is ScanRegistrationOptions::max_source_points. Counter: heading error (deg).
+void BM_RegisterWindows(benchmark::State& state) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.15);
+  std::uniform_real_distribution<double> along(-45.0, 45.0), side(0.0, 1.0);
+  std::vector<Eigen::Vector2d> world;
+  for (int i = 0; i < 3400; ++i) {
+    const double x = along(rng), u = side(rng);
+    world.emplace_back(x, u < 0.45 ? 8.0 : (u < 0.9 ? -8.5 : 6.0 * std::copysign(1.0, u - 0.95)));
+  }
+  const rl::SE2 pose_b(7.0, 0.2, 0.03);
+  auto observe = [&](const rl::SE2& pose) {
+    std::vector<Eigen::Vector2d> out;
+    const rl::SE2 inv = pose.Inverse();
+    for (const Eigen::Vector2d& p : world) {
+      const Eigen::Vector2d q = inv * p;
+      if (q.norm() < 40.0) out.emplace_back(q.x() + noise(rng), q.y() + noise(rng));
+    }
+    return out;
+  };
+  const auto a = observe(rl::SE2()), b = observe(pose_b);
+  const rl::SE2 initial = pose_b * rl::SE2(0.3, -0.3, -2.0 * M_PI / 180.0);
+  rl::radar::ScanRegistrationOptions options;
+  options.max_source_points = static_cast<int>(state.range(0));
+  rl::radar::PointRegistration r;
+  for (auto _ : state) {
+    r = rl::radar::RegisterPoints(a, b, initial, options);
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["points"] = static_cast<double>(b.size());
+  state.counters["yaw_error_deg"] = std::abs(rl::WrapAngle(r.T_a_b.yaw() - pose_b.yaw())) * 180.0 / M_PI;
+  state.counters["ok"] = r.ok ? 1.0 : 0.0;
+}
+BENCHMARK(BM_RegisterWindows)->Arg(600)->Arg(1500)->Arg(4000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
