@@ -1,10 +1,11 @@
-// `localizer calibrate --drive DIR --out FILE [--reference truth|wheel|radar]`: offline calibration of
+// `localizer calibrate --drive DIR --out FILE [--reference truth|wheel|registration|radar]`: offline calibration of
 // every radar's mounting (beta_j, x_j, y_j) and scale factors (alpha_vD, alpha_thetaS), Step 3b
 // of the paper's Sec. III-B. The radar odometry runs once with drive.json's mountings to select
 // the static detections (its inliers, cycles flagged by Step 4a left out); then all of them go
 // into one Ceres problem against the reference ego-motion at each scan time: truth.csv (linear
-// interpolation), the vehicle's wheel speed and gyro (radar/wheel_reference.h) or the radar
-// odometry itself. Writes the calibration file (JSON) and prints
+// interpolation), the vehicle's wheel speed and gyro (radar/wheel_reference.h), the radar
+// odometry corrected by what the registration of its windows measures (registration_calibration.h,
+// after the self-calibration) or the radar odometry itself. Writes the calibration file (JSON) and prints
 // the table, with the true mountings beside it when the drive has truth_calibration.json.
 
 #include <cmath>
@@ -20,6 +21,7 @@
 #include "common/json.h"
 #include "localizer/app/command_flags.h"
 #include "localizer/app/commands.h"
+#include "localizer/app/registration_calibration.h"
 #include "localizer/eval/odometry_eval.h"
 #include "localizer/io/drive_log.h"
 #include "localizer/radar/calibration.h"
@@ -73,14 +75,18 @@ int RunCalibrateCommand(int argc, const char* const* argv) {
   FlagParser flags("localizer calibrate",
                    "Offline radar calibration (Step 3b): mounting yaw, position (needs yaw rate) "
                    "and the Doppler/azimuth scale factors of every radar from the whole drive, "
-                   "against truth.csv, the vehicle's wheel speed and gyro (wheel.csv, imu.csv) or the radar odometry itself. "
+                   "against truth.csv, the vehicle's wheel speed and gyro (wheel.csv, imu.csv), the registration of the radar's own "
+                   "aggregated windows, or the radar odometry itself. "
                    "Writes a calibration file (localizer odometry --calibration, localizer run --radar-calibration).");
   flags.AddString("drive", &drive, "drive folder", true);
   flags.AddString("out", &out, "calibration file to write (JSON)", true);
   flags.AddString("reference", &reference,
-                  "truth | wheel | radar (default: truth when truth.csv has vx and yaw_rate, else radar). wheel: "
-                  "wheel.csv speed, vy = 0 and the gyro yaw rate of imu.csv (its standstill median removed); "
-                  "radar: the radar odometry itself, which cannot see a yaw-rate error k vx or a common rotation");
+                  "truth | wheel | registration | radar (default: truth when truth.csv has vx and yaw_rate, else "
+                  "registration). wheel: wheel.csv speed, vy = 0 and the gyro yaw rate of imu.csv (its standstill "
+                  "median removed); registration: the radar odometry corrected by the yaw-rate error k vx and "
+                  "scale error that the registration of aggregated windows 0.8 s apart measures and the side "
+                  "velocity of the vehicle model (radar alone); radar: the radar odometry itself, which cannot "
+                  "see those");
   flags.AddBool("hold-positions", &hold_positions, "keep drive.json's mounting positions (estimate yaw and scale factors only)");
   flags.AddBool("no-time-offset", &no_time_offset, "do not search the radars' time offset against the reference (truth, wheel)");
   flags.AddDouble("prior-alpha", &prior_alpha, "1-sigma prior of the scale factors around 1 (drive.json)");
@@ -92,8 +98,9 @@ int RunCalibrateCommand(int argc, const char* const* argv) {
     return code;
   };
   if (rounds < 1 || rounds > 10) return fail("--rounds must be in 1..10", 2);
-  if (!reference.empty() && reference != "truth" && reference != "radar" && reference != "wheel") {
-    return fail("--reference must be truth, wheel or radar, is '" + reference + "'", 2);
+  if (!reference.empty() && reference != "truth" && reference != "radar" && reference != "wheel" &&
+      reference != "registration") {
+    return fail("--reference must be truth, wheel, registration or radar, is '" + reference + "'", 2);
   }
   io::DriveLog log;
   std::vector<RadarScan> scans;
@@ -102,9 +109,9 @@ int RunCalibrateCommand(int argc, const char* const* argv) {
   auto truth = log.ReadAllTruth();
   if (!truth.ok()) return fail(truth.status().ToString(), 1);
   const bool truth_has_motion = !truth->empty() && truth->front().vx_mps && truth->front().yaw_rate_radps;
-  if (reference.empty()) reference = truth_has_motion ? "truth" : "radar";
+  if (reference.empty()) reference = truth_has_motion ? "truth" : "registration";
   if (reference == "truth" && !truth_has_motion) {
-    return fail(drive + "/truth.csv: no vx/yaw_rate columns (use --reference wheel or radar)", 1);
+    return fail(drive + "/truth.csv: no vx/yaw_rate columns (use --reference wheel, registration or radar)", 1);
   }
   std::optional<radar::WheelReference> wheel_reference;
   if (reference == "wheel") {
@@ -174,6 +181,24 @@ int RunCalibrateCommand(int argc, const char* const* argv) {
       radar::SetReferenceMotion([&](Timestamp t) { return eval::InterpolateOdometry(samples, t); }, &obs);
       cal = radar::CalibrateOffline(obs, nominal, cal_options);
       selection = cal.Apply(nominal);
+    }
+    if (reference == "registration") {
+      // Then against the registered windows, from the self-calibrated mountings.
+      const OdometryRunner run_odometry = [&](const std::vector<radar::RadarSensor>& sensors) {
+        radar::RadarOdometry odometry(sensors, radar::RadarOdometryOptions{});
+        std::vector<OdometrySample> samples;
+        radar::RunOverScans(
+            &odometry, scans, radar::RadarOdometryOptions{},
+            [&](const radar::OdometryCycle& c) {
+              if (c.status != OdometryStatus::kFailed) samples.push_back(radar::ToOdometrySample(c));
+            },
+            [&](const Status&) {});
+        return samples;
+      };
+      const RegistrationCalibration registered = CalibrateAgainstRegistration(
+          log.info(), scans, selection, run_odometry(selection), run_odometry, RegistrationCalibrationOptions{});
+      for (const std::string& note : registered.notes) std::printf("%s\n", note.c_str());
+      if (registered.calibration) cal = *registered.calibration;
     }
   }
   cal.reference = reference;

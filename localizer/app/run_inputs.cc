@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "common/flags.h"
+#include "localizer/app/registration_calibration.h"
 #include "localizer/eval/odometry_eval.h"
 #include "localizer/io/drive_info_io.h"
 #include "localizer/radar/aggregation.h"
@@ -19,7 +20,6 @@
 #include "localizer/radar/calibration_json.h"
 #include "localizer/radar/ego_motion_tracker.h"
 #include "localizer/radar/features.h"
-#include "localizer/radar/scan_registration.h"
 #include "localizer/radar/wheel_reference.h"
 
 namespace rl::app {
@@ -145,95 +145,6 @@ OdometryPass RunOdometry(const std::vector<RadarScan>& scans, const std::vector<
   return pass;
 }
 
-// The drive's radars with calibrated mountings (DriveInfo) and scale factors (aggregation).
-void ApplyRadarMountings(const std::vector<radar::RadarSensor>& calibrated, DriveInfo* info,
-                         radar::AggregationOptions* aggregation) {
-  for (const radar::RadarSensor& r : calibrated) {
-    for (SensorInfo& sensor : info->sensors) {
-      if (sensor.id == r.id) sensor.T_vehicle_sensor = SE2(r.x_m, r.y_m, r.yaw_rad);
-    }
-    aggregation->scale_factors.push_back({r.id, r.alpha_doppler, r.alpha_azimuth});
-  }
-}
-
-// Step 3b against the self-calibrated radar odometry corrected by what it cannot see itself
-// (radar/scan_registration.h): the yaw-rate error k v_x that the registration of its aggregated
-// windows measures, and the side velocity delta v_x of the vehicle model. Two rounds (the
-// registration sees 80-90 % of k in one). A round without enough registered pairs leaves
-// `sensors` and `pass` as they are.
-void CorrectByRegistration(const io::DriveLog& log, const std::vector<RadarScan>& scans,
-                           const RunInputOptions& options, RunInputs* in, std::vector<radar::RadarSensor>* sensors,
-                           OdometryPass* pass) {
-  const radar::ScanRegistrationOptions registration_options;
-  const radar::OdometryDriftOptions drift_options;
-  for (int round = 0; round < options.registration_rounds; ++round) {
-    radar::AggregationOptions aggregation;
-    aggregation.window_s = options.feature_window_s;
-    aggregation.stride_s = options.feature_window_s;
-    DriveInfo info = log.info();
-    ApplyRadarMountings(*sensors, &info, &aggregation);
-    const std::vector<OdometrySample> samples = pass->samples;
-    const std::vector<radar::WindowPair> pairs = radar::RegisterWindowPairs(
-        scans, info, radar::MotionStream(samples), aggregation, options.registration_lag_windows,
-        registration_options);
-    radar::OdometryDriftEstimate drift = radar::EstimateOdometryDrift(pairs, drift_options);
-    int straight = 0;
-    drift.side_velocity_per_speed_rad = radar::EstimateSideVelocityRatio(samples, {}, &straight);
-    char note[480];
-    if (!drift.estimated) {
-      std::snprintf(note, sizeof(note),
-                    "radar: registration reference round %d not used: %d of %zu window pairs registered, %d "
-                    "within the travel limits (at least %d needed)",
-                    round + 1, drift.pairs_registered, pairs.size(), drift.pairs_used, drift_options.min_pairs);
-      in->notes.push_back(note);
-      return;
-    }
-    char estimate[200];
-    std::snprintf(estimate, sizeof(estimate),
-                  "yaw-rate error k %+.5f +- %.5f rad/m, scale %+.4f +- %.4f%s (%d of %zu pairs), side velocity "
-                  "delta %+.5f rad (%d straight cycles)",
-                  drift.yaw_rate_per_speed_rad_per_m, drift.sigma_k_rad_per_m, drift.yaw_rate_scale_error,
-                  drift.sigma_scale, drift.scale_estimated ? "" : " (too few turns)", drift.pairs_used, pairs.size(),
-                  drift.side_velocity_per_speed_rad, straight);
-    // Errors within 2 sigma of zero are not corrected; none left: done.
-    if (std::abs(drift.yaw_rate_per_speed_rad_per_m) < 2.0 * drift.sigma_k_rad_per_m) {
-      drift.yaw_rate_per_speed_rad_per_m = 0.0;
-    }
-    if (std::abs(drift.yaw_rate_scale_error) < 2.0 * drift.sigma_scale) drift.yaw_rate_scale_error = 0.0;
-    if (drift.yaw_rate_per_speed_rad_per_m == 0.0 && drift.yaw_rate_scale_error == 0.0 &&
-        drift.side_velocity_per_speed_rad == 0.0) {
-      std::snprintf(note, sizeof(note), "radar: registration reference round %d: no error beyond 2 sigma: %s",
-                    round + 1, estimate);
-      in->notes.push_back(note);
-      return;
-    }
-    radar::RadarOdometryOptions selection_options;
-    selection_options.ego_motion.refine_threshold_sigmas = 0.0;
-    radar::ScanCalibrationOptions scan_options;
-    scan_options.rounds = 1;  // The inliers of the mountings of the round before.
-    scan_options.keep_common_doppler_scale = true;
-    radar::CalibrationOptions calibration_options;
-    calibration_options.max_time_offset_s = 0.0;  // The reference runs on the radars' own clock.
-    const radar::Calibration calibration = radar::CalibrateScansAgainstReference(
-        scans, *sensors, selection_options,
-        [&](Timestamp t) -> std::optional<Eigen::Vector3d> {
-          const std::optional<Eigen::Vector3d> m = eval::InterpolateOdometry(samples, t);
-          if (!m) return std::nullopt;
-          return radar::CorrectTwist(*m, drift);
-        },
-        calibration_options, scan_options);
-    *sensors = calibration.Apply(*sensors);
-    *pass = RunOdometry(scans, *sensors, false);
-    in->radar_drift.push_back(drift);
-    std::snprintf(note, sizeof(note),
-                  "radar: mountings calibrated against the registered windows (Step 3b), round %d: %s; corrected: "
-                  "k %+.5f rad/m, scale %+.4f, delta %+.5f rad",
-                  round + 1, estimate, drift.yaw_rate_per_speed_rad_per_m, drift.yaw_rate_scale_error,
-                  drift.side_velocity_per_speed_rad);
-    in->notes.push_back(note);
-  }
-}
-
 // Radar odometry (paper Sec. III-B) over all scans at its output rate, with the offline
 // self-calibration (Step 3b) when asked. `sensors` receives the mountings used.
 Status ComputeRadarOdometry(const io::DriveLog& log, const std::vector<RadarScan>& scans,
@@ -300,7 +211,17 @@ Status ComputeRadarOdometry(const io::DriveLog& log, const std::vector<RadarScan
       in->radar_calibrated = true;
       in->notes.push_back("radar: mountings self-calibrated (Step 3b offline, radar odometry as reference)");
       if (options.radar_calibration_reference_registration) {
-        CorrectByRegistration(log, scans, options, in, sensors, &pass);
+        const RegistrationCalibration registered = CalibrateAgainstRegistration(
+            log.info(), scans, *sensors, pass.samples,
+            [&](const std::vector<radar::RadarSensor>& s) {
+              pass = RunOdometry(scans, s, false);
+              return pass.samples;
+            },
+            RegistrationCalibrationOptions{options.registration_rounds, options.registration_lag_windows,
+                                           options.feature_window_s});
+        *sensors = registered.sensors;
+        in->radar_drift = registered.applied;
+        in->notes.insert(in->notes.end(), registered.notes.begin(), registered.notes.end());
         clock.Record("radar calibration against the registered windows (Step 3b)");
       }
     }
