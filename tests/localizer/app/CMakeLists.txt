@@ -41,4 +41,4 @@ rl_add_test(app_run_inputs_test
   SOURCES run_inputs_test.cc ${CMAKE_SOURCE_DIR}/localizer/app/run_inputs.cc
     ${CMAKE_SOURCE_DIR}/localizer/app/registration_calibration.cc
   LIBS rl_radar rl_eval rl_io rl_slam rl_test_helpers rl_common)
-add_dependencies(app_run_inputs_test drivesim)
+add_dependencies(app_run_inputs_test drivesim localizer)

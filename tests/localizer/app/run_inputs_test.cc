@@ -1,9 +1,11 @@
 // LoadRunInputs (localizer/app/run_inputs.h) on short simulated city drives: the radar features
 // are the same, in the same order, whatever the number of extraction threads; the phases are
 // timed; with radar alone the registration reference removes most of the yaw-rate error k v_x
-// that self-calibration leaves.
+// that self-calibration leaves, and `localizer calibrate --reference registration` writes it.
 
 #include "localizer/app/run_inputs.h"
+
+#include <sys/wait.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -108,33 +110,52 @@ double YawRateErrorPerSpeed(const std::vector<OdometrySample>& odometry, const s
   return n > 10 ? normal.ldlt().solve(rhs)[0] : std::nan("");
 }
 
-TEST(RunInputsRegistration, RadarAloneSeesTheYawRateErrorThatSelfCalibrationLeaves) {
-  const std::string dir = rl::testing::MakeTempDir("rl_run_inputs_registration");
-  const std::string cmd = rl::testing::BinaryDir() + "/bin/drivesim --scenario city --seed 21 --duration 40 --out " +
-                          dir + "/drive --quiet > " + dir + "/drivesim.log 2>&1";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  auto log = io::DriveLog::Open(dir + "/drive");
-  ASSERT_TRUE(log.ok()) << log.status().message();
-  auto projection = Projection::LocalTransverseMercator(log->info().origin);
-  ASSERT_TRUE(projection.ok());
-  auto truth = log->ReadAllTruth();
-  ASSERT_TRUE(truth.ok());
-  auto sensors = SensorSelection::Parse("radar");
-  ASSERT_TRUE(sensors.ok());
-  auto load = [&](bool registration) {
+// A 40 s city drive (seed 21) whose self-calibrated radar odometry turns at -0.0027 rad/m.
+class RunInputsRegistration : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::string(rl::testing::MakeTempDir("rl_run_inputs_registration"));
+    const std::string cmd = rl::testing::BinaryDir() + "/bin/drivesim --scenario city --seed 21 --duration 40 --out " +
+                            *dir_ + "/drive --quiet > " + *dir_ + "/drivesim.log 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  }
+  static void TearDownTestSuite() { delete dir_; }
+
+  // Radar alone; `registration`: the registration reference; `calibration_file`: mountings read.
+  static RunInputs Load(bool registration, const std::string& calibration_file = "") {
+    auto log = io::DriveLog::Open(*dir_ + "/drive");
+    EXPECT_TRUE(log.ok()) << log.status().message();
+    auto projection = Projection::LocalTransverseMercator(log->info().origin);
+    EXPECT_TRUE(projection.ok());
+    auto sensors = SensorSelection::Parse("radar");
+    EXPECT_TRUE(sensors.ok());
     RunInputOptions options;
     options.radar_calibration_reference_registration = registration;
+    options.radar_calibration_file = calibration_file;
     std::ostringstream progress;
     auto in = LoadRunInputs(*log, *sensors, **projection, options, progress);
     EXPECT_TRUE(in.ok()) << in.status().message();
     return std::move(*in);
-  };
-  const RunInputs self = load(false);
-  const RunInputs registered = load(true);
+  }
+
+  static std::vector<TruthSample> Truth() {
+    auto truth = io::ReadAllTruth(*dir_ + "/drive/truth.csv");
+    EXPECT_TRUE(truth.ok());
+    return *truth;
+  }
+
+  static std::string* dir_;
+};
+
+std::string* RunInputsRegistration::dir_ = nullptr;
+
+TEST_F(RunInputsRegistration, RadarAloneSeesTheYawRateErrorThatSelfCalibrationLeaves) {
+  const RunInputs self = Load(false);
+  const RunInputs registered = Load(true);
   EXPECT_TRUE(self.radar_drift.empty());
   ASSERT_FALSE(registered.radar_drift.empty());
-  const double k_self = YawRateErrorPerSpeed(self.radar_odometry, *truth);
-  const double k_registered = YawRateErrorPerSpeed(registered.radar_odometry, *truth);
+  const double k_self = YawRateErrorPerSpeed(self.radar_odometry, Truth());
+  const double k_registered = YawRateErrorPerSpeed(registered.radar_odometry, Truth());
   // Measured: -0.0027 rad/m self-calibrated (1.3 deg/s at 8 m/s), +0.0008 registered; the
   // first round's estimate -0.0029 +- 0.0001.
   ASSERT_GT(std::abs(k_self), 0.0015);
@@ -143,6 +164,23 @@ TEST(RunInputsRegistration, RadarAloneSeesTheYawRateErrorThatSelfCalibrationLeav
   bool noted = false;
   for (const std::string& note : registered.notes) noted |= note.find("registered windows") != std::string::npos;
   EXPECT_TRUE(noted);
+}
+
+// `localizer calibrate --reference registration` writes a file that gives the same odometry.
+TEST_F(RunInputsRegistration, CalibrateCommandWritesTheRegistrationCalibration) {
+  const std::string file = *dir_ + "/registration.json";
+  const std::string cmd = rl::testing::BinaryDir() + "/bin/localizer calibrate --drive " + *dir_ +
+                          "/drive --reference registration --out " + file + " > " + *dir_ + "/calibrate.log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const RunInputs self = Load(false);
+  const RunInputs from_file = Load(false, file);
+  const double k_self = YawRateErrorPerSpeed(self.radar_odometry, Truth());
+  const double k_file = YawRateErrorPerSpeed(from_file.radar_odometry, Truth());
+  // Measured: +0.0010 against -0.0026 rad/m (the command self-calibrates in the consensus band).
+  EXPECT_LT(std::abs(k_file), 0.5 * std::abs(k_self)) << k_file << " vs " << k_self;
+  const std::string bad = rl::testing::BinaryDir() + "/bin/localizer calibrate --drive " + *dir_ +
+                          "/drive --reference registered --out " + file + " > /dev/null 2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 2);
 }
 
 }  // namespace
