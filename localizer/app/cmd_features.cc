@@ -3,6 +3,7 @@
 // and SVG plots of the features over the aggregated detections.
 
 #include <algorithm>
+#include <cmath>
 #include <ctime>
 #include <cstdio>
 #include <filesystem>
@@ -87,6 +88,8 @@ Status ApplyCalibration(const std::string& path, DriveInfo* info, radar::Aggrega
     RL_ASSIGN_OR_RETURN(const double yaw, number("yaw", 0, true));
     RL_ASSIGN_OR_RETURN(const double alpha_doppler, number("alpha_doppler", 1.0, false));
     RL_ASSIGN_OR_RETURN(const double alpha_azimuth, number("alpha_azimuth", 1.0, false));
+    RL_ASSIGN_OR_RETURN(const double time_offset, number("time_offset_s", 0.0, false));
+    if (!(std::abs(time_offset) <= 10.0)) return InvalidArgumentError(where + ".time_offset_s must be within +-10 s");
     const SensorId sensor(static_cast<int32_t>(id));
     bool found = false;
     for (SensorInfo& info_sensor : info->sensors) {
@@ -95,7 +98,7 @@ Status ApplyCalibration(const std::string& path, DriveInfo* info, radar::Aggrega
       found = true;
     }
     if (!found) return InvalidArgumentError(where + ".id: sensor " + std::to_string(sensor.value()) + " not in drive.json");
-    options->scale_factors.push_back({sensor, alpha_doppler, alpha_azimuth});
+    options->corrections.push_back({sensor, alpha_doppler, alpha_azimuth, time_offset});
   }
   return Status::Ok();
 }
@@ -315,13 +318,9 @@ int RunFeaturesCommand(int argc, const char* const* argv) {
   int best_window_features = -1;
   int total_points = 0, total_corners = 0, total_lines = 0, total_static = 0, total_moving = 0, windows_used = 0;
   double extract_ms_sum = 0.0, extract_ms_max = 0.0;
-  size_t scan_begin = 0;
   for (size_t w = 0; w < ends.size(); ++w) {
     const Timestamp t_end = ends[w];
-    while (scan_begin < scans->size() && (*scans)[scan_begin].t <= t_end - agg.window_s) ++scan_begin;
-    size_t scan_end = scan_begin;
-    while (scan_end < scans->size() && (*scans)[scan_end].t <= t_end) ++scan_end;
-    const std::vector<RadarScan> in_window(scans->begin() + scan_begin, scans->begin() + scan_end);
+    const std::vector<RadarScan> in_window = radar::ScansOfWindow(*scans, t_end, agg);
     const radar::AggregatedWindow window = radar::AggregateWindow(in_window, info, *motion, t_end, agg);
     if (window.num_static == 0) continue;
     // Process CPU time: meaningful on a loaded machine, and the command is single-threaded.

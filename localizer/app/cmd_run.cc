@@ -30,7 +30,7 @@ namespace rl::app {
 namespace {
 
 struct RunArgs {
-  std::string drive, out, map, sensors = "all", initial_pose, odometry, features, radar_line_model, radar_bias, radar_calibration,
+  std::string drive, out, map, sensors = "all", initial_pose, odometry, features, radar_line_model, radar_bias, map_line_gate, radar_calibration,
       radar_calibration_reference = "auto";
   int64_t window = 40;
   int64_t feature_threads = 0;
@@ -89,8 +89,9 @@ int RunRunCommand(int argc, const char* const* argv) {
   flags.AddString("radar-calibration-reference", &args.radar_calibration_reference,
                   "auto | registration | radar: reference of the radar self-calibration (Step 3b). auto: the wheel "
                   "speed and gyro when wheel and imu are among --sensors and in the drive, else as registration; "
-                  "registration: the radar odometry corrected by the yaw-rate error k vx and side velocity that "
-                  "the registration of aggregated windows a few metres apart measures; radar: the radar odometry "
+                  "registration: the radar odometry corrected by the yaw-rate error k vx and yaw-rate scale that "
+                  "the registration of aggregated windows a few metres apart measures and the side velocity of "
+                  "the vehicle model; radar: the radar odometry "
                   "as it is (which cannot see k vx or a common rotation)");
   flags.AddString("radar-calibration", &args.radar_calibration,
                   "radar calibration file (localizer calibrate, e.g. --reference wheel) for the radar odometry and "
@@ -101,6 +102,10 @@ int RunRunCommand(int argc, const char* const* argv) {
                   "M,DEG: model error of radar line features across the line (m) and in direction (deg), added "
                   "to the fit's sigma in the line factor; the offset also widens the local association gate (default 2,8; "
                   "0,0: the fit's sigma alone)");
+  flags.AddString("map-line-gate", &args.map_line_gate,
+                  "M,DEG,F: map association of landmark lines: the map segment must overlap the line's extent within "
+                  "M metres, differ in direction by at most DEG degrees, and cover at least the fraction F of the "
+                  "line's extent (default 2,5.7,0)");
   flags.AddString("radar-bias", &args.radar_bias,
                   "K,DELTA: 1-sigma priors of the radar odometry's systematic errors, estimated as a state of the graph "
                   "from the landmarks (what self-calibration cannot see): yaw rate k vx (K in deg/s per m/s) and side "
@@ -172,6 +177,16 @@ int RunRunCommand(int argc, const char* const* argv) {
     }
     options.radar_line_model_sigma_m = (*v)[0];
     options.radar_line_model_sigma_rad = (*v)[1] * M_PI / 180.0;
+  }
+  if (!args.map_line_gate.empty()) {
+    auto v = ParseNumberList(args.map_line_gate, "--map-line-gate", 3);
+    if (!v.ok()) return fail(v.status());
+    if (!((*v)[0] >= 0.0 && (*v)[0] <= 50.0 && (*v)[1] > 0.0 && (*v)[1] < 90.0 && (*v)[2] >= 0.0 && (*v)[2] <= 1.0)) {
+      return fail(InvalidArgumentError("--map-line-gate: M must be in [0, 50] m, DEG in (0, 90) deg, F in [0, 1]"));
+    }
+    options.map_line_extent_margin_m = (*v)[0];
+    options.map_line_max_angle_rad = (*v)[1] * M_PI / 180.0;
+    options.map_line_min_coverage = (*v)[2];
   }
   if (!args.radar_bias.empty()) {
     auto v = ParseNumberList(args.radar_bias, "--radar-bias", 2);

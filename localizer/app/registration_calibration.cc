@@ -13,8 +13,26 @@ void ApplyRadarMountings(const std::vector<radar::RadarSensor>& calibrated, Driv
     for (SensorInfo& sensor : info->sensors) {
       if (sensor.id == r.id) sensor.T_vehicle_sensor = SE2(r.x_m, r.y_m, r.yaw_rad);
     }
-    aggregation->scale_factors.push_back({r.id, r.alpha_doppler, r.alpha_azimuth});
+    aggregation->corrections.push_back({r.id, r.alpha_doppler, r.alpha_azimuth, r.time_offset_s});
   }
+}
+
+Status RegistrationCalibrationOptions::Validate() const {
+  if (rounds < 1 || lag_windows < 1 || !(window_s > 0.0)) {
+    return InvalidArgumentError("registration calibration: rounds and lag_windows must be >= 1, window_s > 0");
+  }
+  RL_RETURN_IF_ERROR(registration.Validate());
+  RL_RETURN_IF_ERROR(drift.Validate());
+  if (!(min_side_velocity_rad >= 0.0)) {
+    return InvalidArgumentError("registration calibration: min_side_velocity_rad must be >= 0");
+  }
+  if (!(side_velocity.min_speed_mps > 0.0) || !(side_velocity.max_yaw_rate_radps >= 0.0) ||
+      side_velocity.min_samples < 1) {
+    return InvalidArgumentError(
+        "registration calibration: side velocity min_speed_mps must be > 0, max_yaw_rate_radps >= 0, "
+        "min_samples >= 1");
+  }
+  return Status::Ok();
 }
 
 RegistrationCalibration CalibrateAgainstRegistration(const DriveInfo& info, const std::vector<RadarScan>& scans,
@@ -22,8 +40,9 @@ RegistrationCalibration CalibrateAgainstRegistration(const DriveInfo& info, cons
                                                      const std::vector<OdometrySample>& odometry,
                                                      const OdometryRunner& run_odometry,
                                                      const RegistrationCalibrationOptions& options) {
-  const radar::ScanRegistrationOptions registration_options;
-  const radar::OdometryDriftOptions drift_options;
+  RL_CHECK(options.Validate().ok());
+  const radar::ScanRegistrationOptions& registration_options = options.registration;
+  const radar::OdometryDriftOptions& drift_options = options.drift;
   RegistrationCalibration out;
   out.sensors = sensors;
   std::vector<OdometrySample> samples = odometry;
@@ -37,8 +56,8 @@ RegistrationCalibration CalibrateAgainstRegistration(const DriveInfo& info, cons
         scans, mounted, radar::MotionStream(samples), aggregation, options.lag_windows, registration_options);
     radar::OdometryDriftEstimate drift = radar::EstimateOdometryDrift(pairs, drift_options);
     int straight = 0;
-    drift.side_velocity_per_speed_rad = radar::EstimateSideVelocityRatio(samples, {}, &straight);
-    char note[480];
+    drift.side_velocity_per_speed_rad = radar::EstimateSideVelocityRatio(samples, options.side_velocity, &straight);
+    char note[640];
     if (!drift.estimated) {
       std::snprintf(note, sizeof(note),
                     "radar: registration reference round %d not used: %d of %zu window pairs registered, %d "
@@ -47,18 +66,22 @@ RegistrationCalibration CalibrateAgainstRegistration(const DriveInfo& info, cons
       out.notes.push_back(note);
       return out;
     }
-    char estimate[200];
+    char estimate[300];
     std::snprintf(estimate, sizeof(estimate),
                   "yaw-rate error k %+.5f +- %.5f rad/m, scale %+.4f +- %.4f%s (%d of %zu pairs), side velocity "
                   "delta %+.5f rad (%d straight cycles)",
                   drift.yaw_rate_per_speed_rad_per_m, drift.sigma_k_rad_per_m, drift.yaw_rate_scale_error,
                   drift.sigma_scale, drift.scale_estimated ? "" : " (too few turns)", drift.pairs_used, pairs.size(),
                   drift.side_velocity_per_speed_rad, straight);
-    // Errors within 2 sigma of zero are not corrected; none left: done.
+    // Errors within 2 sigma of zero (delta: below min_side_velocity_rad) are not corrected; none
+    // left: done.
     if (std::abs(drift.yaw_rate_per_speed_rad_per_m) < 2.0 * drift.sigma_k_rad_per_m) {
       drift.yaw_rate_per_speed_rad_per_m = 0.0;
     }
     if (std::abs(drift.yaw_rate_scale_error) < 2.0 * drift.sigma_scale) drift.yaw_rate_scale_error = 0.0;
+    if (std::abs(drift.side_velocity_per_speed_rad) < options.min_side_velocity_rad) {
+      drift.side_velocity_per_speed_rad = 0.0;
+    }
     if (drift.yaw_rate_per_speed_rad_per_m == 0.0 && drift.yaw_rate_scale_error == 0.0 &&
         drift.side_velocity_per_speed_rad == 0.0) {
       std::snprintf(note, sizeof(note), "radar: registration reference round %d: no error beyond 2 sigma: %s",

@@ -5,8 +5,8 @@
 // calibrate --reference registration`. Each round registers the aggregated windows with the
 // current odometry, estimates its yaw-rate error k v_x and scale error s (registration) and side
 // velocity delta v_x (vehicle model), and calibrates the mountings against the odometry
-// corrected by them; errors within 2 sigma of zero are not corrected, and a round with none left
-// (or with too few registered pairs) ends the rounds.
+// corrected by them; errors within 2 sigma of zero (delta: below a floor) are not corrected, and
+// a round with none left (or with too few registered pairs) ends the rounds.
 
 #include <functional>
 #include <optional>
@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "common/drive_data.h"
+#include "common/status.h"
 #include "localizer/radar/aggregation.h"
 #include "localizer/radar/calibration.h"
 #include "localizer/radar/ego_motion.h"
@@ -29,6 +30,14 @@ struct RegistrationCalibrationOptions {
   int rounds = 3;
   int lag_windows = 2;     // Pairs: each window and the one this many strides before.
   double window_s = 0.4;   // Aggregation window and stride (paper Sec. III-C Step 1).
+  radar::ScanRegistrationOptions registration;
+  radar::OdometryDriftOptions drift;
+  radar::SideVelocityOptions side_velocity;
+  // A side velocity ratio delta below this is not corrected (2e-4 rad: 2 cm across per 100 m);
+  // the median of thousands of cycles has no useful 2-sigma test (its sigma is far smaller).
+  double min_side_velocity_rad = 2e-4;
+
+  Status Validate() const;
 };
 
 struct RegistrationCalibration {

@@ -211,14 +211,15 @@ Status ComputeRadarOdometry(const io::DriveLog& log, const std::vector<RadarScan
       in->radar_calibrated = true;
       in->notes.push_back("radar: mountings self-calibrated (Step 3b offline, radar odometry as reference)");
       if (options.radar_calibration_reference_registration) {
+        RegistrationCalibrationOptions registration_options = options.registration;
+        registration_options.window_s = options.feature_window_s;  // Validated by LoadRunInputs.
         const RegistrationCalibration registered = CalibrateAgainstRegistration(
             log.info(), scans, *sensors, pass.samples,
             [&](const std::vector<radar::RadarSensor>& s) {
               pass = RunOdometry(scans, s, false);
               return pass.samples;
             },
-            RegistrationCalibrationOptions{options.registration_rounds, options.registration_lag_windows,
-                                           options.feature_window_s});
+            registration_options);
         *sensors = registered.sensors;
         in->radar_drift = registered.applied;
         in->notes.insert(in->notes.end(), registered.notes.begin(), registered.notes.end());
@@ -264,11 +265,7 @@ void ComputeRadarFeatures(const io::DriveLog& log, const std::vector<RadarScan>&
   auto work = [&]() {
     for (size_t w = next_window.fetch_add(1); w < ends.size(); w = next_window.fetch_add(1)) {
       const Timestamp t_end = ends[w];
-      const auto first = std::upper_bound(scans.begin(), scans.end(), t_end - agg.window_s,
-                                          [](Timestamp t, const RadarScan& s) { return t < s.t; });
-      const auto last = std::upper_bound(first, scans.end(), t_end,
-                                         [](Timestamp t, const RadarScan& s) { return t < s.t; });
-      const std::vector<RadarScan> window_scans(first, last);
+      const std::vector<RadarScan> window_scans = radar::ScansOfWindow(scans, t_end, agg);
       const radar::AggregatedWindow window = radar::AggregateWindow(window_scans, info, motion, t_end, agg);
       if (window.num_static == 0) continue;
       const radar::FeatureExtraction x = radar::ExtractFeatures(window, feature_options);
@@ -319,6 +316,11 @@ slam::MeasurementSource SourceOf(SensorType t) {
 StatusOr<RunInputs> LoadRunInputs(const io::DriveLog& log, const SensorSelection& sensors,
                                   const Projection& projection, const RunInputOptions& options,
                                   std::ostream& progress) {
+  if (options.radar_calibration_reference_registration) {
+    RegistrationCalibrationOptions registration_options = options.registration;
+    registration_options.window_s = options.feature_window_s;
+    RL_RETURN_IF_ERROR(registration_options.Validate());
+  }
   RunInputs in;
   PhaseClock clock(&in.phases);
   double t_begin = std::numeric_limits<double>::infinity(), t_end = -t_begin;

@@ -13,6 +13,7 @@
 #include "common/drive_data.h"
 #include "common/geodesy.h"
 #include "common/status.h"
+#include "localizer/app/registration_calibration.h"
 #include "localizer/io/drive_log.h"
 #include "localizer/radar/scan_registration.h"
 #include "localizer/slam/slam_types.h"
@@ -45,8 +46,8 @@ struct RunInputOptions {
   // side velocity delta v_x that the registration of aggregated windows a few metres apart
   // measures (radar/scan_registration.h). Off: the radar odometry as it is.
   bool radar_calibration_reference_registration = true;
-  int registration_lag_windows = 2;  // Pairs: each window and the one this many strides before.
-  int registration_rounds = 3;
+  // Its rounds, pairs and estimators (window_s is replaced by feature_window_s).
+  RegistrationCalibrationOptions registration;
   // A calibration file (rl-radar-calibration/1, from `localizer calibrate`, e.g. against the
   // vehicle's wheel speed and gyro) for the radar odometry and features instead of the
   // self-calibration; its time offset is applied to the scan stamps. Empty: none.

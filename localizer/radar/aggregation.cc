@@ -98,6 +98,15 @@ Status AggregationOptions::Validate() const {
         default_sigma_doppler_mps > 0.0)) {
     return InvalidArgumentError("default sensor sigmas must be > 0");
   }
+  for (const RadarCorrections& c : corrections) {
+    if (!(c.alpha_doppler > 0.0 && c.alpha_azimuth > 0.0 && std::isfinite(c.alpha_doppler) &&
+          std::isfinite(c.alpha_azimuth))) {
+      return InvalidArgumentError("radar " + std::to_string(c.sensor.value()) + ": scale factors must be finite and > 0");
+    }
+    if (!(std::abs(c.time_offset_s) <= 10.0)) {
+      return InvalidArgumentError("radar " + std::to_string(c.sensor.value()) + ": time_offset_s must be within +-10 s");
+    }
+  }
   return Status::Ok();
 }
 
@@ -126,6 +135,34 @@ std::vector<Timestamp> WindowEnds(Timestamp first_scan, Timestamp last_scan,
   return ends;
 }
 
+RadarCorrections CorrectionsOf(SensorId sensor, const AggregationOptions& options) {
+  RadarCorrections out;
+  out.sensor = sensor;
+  for (const RadarCorrections& c : options.corrections) {
+    if (c.sensor == sensor) out = c;
+  }
+  return out;
+}
+
+std::vector<RadarScan> ScansOfWindow(const std::vector<RadarScan>& scans, Timestamp t_end,
+                                     const AggregationOptions& options) {
+  double min_offset_s = 0.0, max_offset_s = 0.0;
+  for (const RadarCorrections& c : options.corrections) {
+    min_offset_s = std::min(min_offset_s, c.time_offset_s);
+    max_offset_s = std::max(max_offset_s, c.time_offset_s);
+  }
+  // Stamps that any radar's offset can bring into the window, then each scan's own test.
+  const auto by_time = [](Timestamp t, const RadarScan& s) { return t < s.t; };
+  const auto first = std::upper_bound(scans.begin(), scans.end(), t_end - options.window_s - max_offset_s, by_time);
+  const auto last = std::upper_bound(first, scans.end(), t_end - min_offset_s, by_time);
+  std::vector<RadarScan> out;
+  for (auto it = first; it != last; ++it) {
+    const Timestamp t = it->t + CorrectionsOf(it->sensor, options).time_offset_s;
+    if (t > t_end - options.window_s && t <= t_end) out.push_back(*it);
+  }
+  return out;
+}
+
 AggregatedWindow AggregateWindow(const std::vector<RadarScan>& scans, const DriveInfo& info,
                                  const MotionStream& motion, Timestamp t_end,
                                  const AggregationOptions& options) {
@@ -134,10 +171,12 @@ AggregatedWindow AggregateWindow(const std::vector<RadarScan>& scans, const Driv
   window.t_end = t_end;
   const Timestamp t_begin = t_end - options.window_s;
   for (const RadarScan& scan : scans) {
-    if (!(scan.t > t_begin && scan.t <= t_end)) continue;
+    const RadarCorrections corrections = CorrectionsOf(scan.sensor, options);
+    const Timestamp t_scan = scan.t + corrections.time_offset_s;  // Vehicle clock.
+    if (!(t_scan > t_begin && t_scan <= t_end)) continue;
     const SensorInfo* sensor = info.FindSensor(scan.sensor);
     if (sensor == nullptr || sensor->type != SensorType::kRadar) continue;
-    if (motion.empty() || !motion.Covers(scan.t, options.motion_tolerance_s) ||
+    if (motion.empty() || !motion.Covers(t_scan, options.motion_tolerance_s) ||
         !motion.Covers(t_end, options.motion_tolerance_s)) {
       window.num_without_motion += static_cast<int>(scan.detections.size());
       continue;
@@ -147,32 +186,28 @@ AggregatedWindow AggregateWindow(const std::vector<RadarScan>& scans, const Driv
     const double sigma_azimuth = sensor->sigma_azimuth_rad.value_or(options.default_sigma_azimuth_rad);
     const double sigma_doppler = sensor->sigma_doppler_mps.value_or(options.default_sigma_doppler_mps);
     const SE2& T_vehicle_sensor = sensor->T_vehicle_sensor;
-    RadarScaleFactors scale;
-    for (const RadarScaleFactors& f : options.scale_factors) {
-      if (f.sensor == scan.sensor) scale = f;
-    }
 
     // Sensor velocity at the scan time, in the sensor frame: v + omega x r_mount, rotated.
-    const Twist w = motion.At(scan.t);
+    const Twist w = motion.At(t_scan);
     const Eigen::Vector2d v_vehicle(w.vx_mps - w.yaw_rate_radps * T_vehicle_sensor.y(),
                                     w.vy_mps + w.yaw_rate_radps * T_vehicle_sensor.x());
     const Eigen::Vector2d v_sensor = T_vehicle_sensor.rotation().transpose() * v_vehicle;
     // Motion compensation (integrated twist from the scan time to the window end).
-    const SE2 T_end_scan = motion.Motion(scan.t, t_end).Inverse();
+    const SE2 T_end_scan = motion.Motion(t_scan, t_end).Inverse();
     const SE2 T_end_sensor = T_end_scan * T_vehicle_sensor;
-    const double dt_to_end = t_end - scan.t;
+    const double dt_to_end = t_end - t_scan;
 
     for (const RadarDetection& d : scan.detections) {
       if (d.range_m < options.min_range_m) {
         ++window.num_too_close;
         continue;
       }
-      const double azimuth = scale.alpha_azimuth * d.azimuth_rad;
-      const double doppler = scale.alpha_doppler * d.doppler_mps;
+      const double azimuth = corrections.alpha_azimuth * d.azimuth_rad;
+      const double doppler = corrections.alpha_doppler * d.doppler_mps;
       const double c = std::cos(azimuth), s = std::sin(azimuth);
       AggregatedPoint p;
       p.sensor = scan.sensor;
-      p.t = scan.t;
+      p.t = t_scan;
       p.range_m = d.range_m;
       if (d.rcs_dbsm) p.rcs_dbsm = *d.rcs_dbsm;
       p.p_in_vehicle = T_end_sensor * Eigen::Vector2d(d.range_m * c, d.range_m * s);

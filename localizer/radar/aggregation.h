@@ -56,12 +56,15 @@ class MotionStream {
   std::vector<OdometrySample> samples_;
 };
 
-// Per-radar scale factors of a calibration (paper Sec. III-B): the vehicle-frame azimuth is
-// yaw + alpha_azimuth * azimuth and the Doppler is alpha_doppler * doppler.
-struct RadarScaleFactors {
+// Per-radar terms of a calibration (paper Sec. III-B, Step 3b) beyond the mounting: the
+// vehicle-frame azimuth is yaw + alpha_azimuth * azimuth, the Doppler is alpha_doppler * doppler,
+// and a scan stamped t (the radar's clock) was taken at t + time_offset_s on the vehicle clock
+// of the motion stream.
+struct RadarCorrections {
   SensorId sensor;
   double alpha_doppler = 1.0;
   double alpha_azimuth = 1.0;
+  double time_offset_s = 0.0;
 };
 
 struct AggregationOptions {
@@ -90,8 +93,9 @@ struct AggregationOptions {
   double min_range_m = 1.0;
   // Scans outside the motion stream by more than this (s) are not used.
   double motion_tolerance_s = 0.1;
-  // Scale factors of calibrated radars (the mountings come with DriveInfo); others use 1.
-  std::vector<RadarScaleFactors> scale_factors;
+  // Scale factors and time offsets of calibrated radars (the mountings come with DriveInfo);
+  // others use 1 and 0.
+  std::vector<RadarCorrections> corrections;
   // Sensor sigmas used when drive.json does not give them.
   double default_sigma_range_m = 0.15;
   double default_sigma_azimuth_rad = 0.01;
@@ -135,8 +139,17 @@ struct AggregatedWindow {
 std::vector<Timestamp> WindowEnds(Timestamp first_scan, Timestamp last_scan,
                                   const AggregationOptions& options);
 
-// Aggregates the scans with t in (t_end - window_s, t_end]. `scans` may hold any scans (others
-// are ignored); sensors missing from `info` or not radars are ignored.
+// The corrections of `sensor` in `options` (identity terms when it has none).
+RadarCorrections CorrectionsOf(SensorId sensor, const AggregationOptions& options);
+
+// The scans of the window ending at t_end out of time-ordered `scans` (radar stamps): those whose
+// vehicle-clock time t + time_offset_s lies in (t_end - window_s, t_end].
+std::vector<RadarScan> ScansOfWindow(const std::vector<RadarScan>& scans, Timestamp t_end,
+                                     const AggregationOptions& options);
+
+// Aggregates the scans whose vehicle-clock time (stamp + the radar's time_offset_s) lies in
+// (t_end - window_s, t_end]. `scans` may hold any scans (others are ignored); sensors missing
+// from `info` or not radars are ignored. AggregatedPoint::t is the vehicle-clock time.
 AggregatedWindow AggregateWindow(const std::vector<RadarScan>& scans, const DriveInfo& info,
                                  const MotionStream& motion, Timestamp t_end,
                                  const AggregationOptions& options);

@@ -8,6 +8,8 @@
 
 #include <ceres/ceres.h>
 
+#include "common/statistics.h"
+
 namespace rl::radar {
 
 Status CalibrationOptions::Validate() const {
@@ -236,10 +238,7 @@ int OnlineCalibration::num_estimates(SensorId id) const {
 
 Calibration OnlineCalibration::Current() const {
   auto median = [](std::vector<double> v, double fallback) {
-    if (v.empty()) return fallback;
-    const size_t mid = v.size() / 2;
-    std::nth_element(v.begin(), v.begin() + mid, v.end());
-    return v[mid];
+    return v.empty() ? fallback : Median(std::move(v));
   };
   Calibration cal;
   cal.reference = "online";

@@ -7,18 +7,12 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "common/statistics.h"
 #include "localizer/radar/features_cell_grid.h"
 
 namespace rl::radar {
 
 namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + mid, v.end());
-  return v[mid];
-}
 
 struct ClusterStats {
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();

@@ -7,6 +7,8 @@
 
 #include <Eigen/Dense>
 
+#include "common/statistics.h"
+
 namespace rl::radar {
 namespace {
 
@@ -47,13 +49,6 @@ class PointGrid {
   double cell_m_;
   std::unordered_map<uint64_t, std::vector<size_t>> cells_;
 };
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  const size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-  return v[mid];
-}
 
 }  // namespace
 
@@ -165,12 +160,8 @@ std::vector<WindowPair> RegisterWindowPairs(const std::vector<RadarScan>& scans,
   const std::vector<Timestamp> ends = WindowEnds(scans.front().t, scans.back().t, aggregation);
   std::vector<std::vector<Eigen::Vector2d>> points(ends.size());
   for (size_t w = 0; w < ends.size(); ++w) {
-    const auto first = std::upper_bound(scans.begin(), scans.end(), ends[w] - aggregation.window_s,
-                                        [](Timestamp t, const RadarScan& s) { return t < s.t; });
-    const auto last = std::upper_bound(first, scans.end(), ends[w],
-                                       [](Timestamp t, const RadarScan& s) { return t < s.t; });
-    const std::vector<RadarScan> window_scans(first, last);
-    points[w] = RegistrationPoints(AggregateWindow(window_scans, info, motion, ends[w], aggregation), options);
+    points[w] = RegistrationPoints(
+        AggregateWindow(ScansOfWindow(scans, ends[w], aggregation), info, motion, ends[w], aggregation), options);
   }
   const size_t lag = static_cast<size_t>(lag_windows);
   for (size_t b = lag; b < ends.size(); ++b) {

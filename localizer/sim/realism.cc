@@ -5,16 +5,11 @@
 #include <map>
 
 #include "common/se2.h"
+#include "common/statistics.h"
 #include "localizer/sim/spatial_index.h"
 
 namespace rl::sim {
 namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
 
 double RobustStd(const std::vector<double>& v) {
   const double m = Median(v);

@@ -15,6 +15,9 @@ Status AssociationOptions::Validate() const {
     return InvalidArgumentError("association: line_max_angle_rad must be in (0, pi/2)");
   }
   if (line_extent_margin_m < 0.0) return InvalidArgumentError("association: line_extent_margin_m < 0");
+  if (!(line_min_coverage >= 0.0 && line_min_coverage <= 1.0)) {
+    return InvalidArgumentError("association: line_min_coverage must be in [0, 1]");
+  }
   return Status::Ok();
 }
 
@@ -103,8 +106,14 @@ double LineToMapSegmentChi2(const LandmarkState& line, const Segment2& m, double
   if (!Overlaps(sa, sb, line.extent_min_m, line.extent_max_m, options.line_extent_margin_m)) {
     return std::numeric_limits<double>::infinity();
   }
-  // Clip the map segment to the landmark's extent (at least 1 m long where the map allows).
   const double lo = std::min(sa, sb), hi = std::max(sa, sb);
+  const double extent = line.extent_max_m - line.extent_min_m;
+  if (options.line_min_coverage > 0.0 && extent > 0.0) {
+    const double covered = std::min(hi + options.line_extent_margin_m, line.extent_max_m) -
+                           std::max(lo - options.line_extent_margin_m, line.extent_min_m);
+    if (covered < options.line_min_coverage * extent) return std::numeric_limits<double>::infinity();
+  }
+  // Clip the map segment to the landmark's extent (at least 1 m long where the map allows).
   double c0 = std::max(lo, line.extent_min_m), c1 = std::min(hi, line.extent_max_m);
   if (c1 - c0 < 1.0) {
     const double mid = 0.5 * (c0 + c1);

@@ -24,6 +24,9 @@ struct AssociationOptions {
   double ambiguity_margin_chi2 = 4.0; // Runner-up must be this much worse (chi2 units).
   double line_max_angle_rad = 0.2;    // Lines must be near parallel.
   double line_extent_margin_m = 5.0;  // A line observation must overlap the landmark's extent +- this.
+  // LineToMapSegmentChi2: the map segment (+- line_extent_margin_m) must cover at least this
+  // fraction of the landmark's extent. 0: any overlap.
+  double line_min_coverage = 0.0;
   Status Validate() const;
 };
 
@@ -57,7 +60,8 @@ double SegmentToLineChi2(const Segment2& segment, const LandmarkState& line, dou
                          const AssociationOptions& options);
 
 // Squared distance of a line landmark to a map segment, across the line, with the map segment
-// clipped to the landmark's extent; infinity when not near-parallel or not overlapping.
+// clipped to the landmark's extent; infinity when not near-parallel, not overlapping, or
+// covering less than line_min_coverage of the landmark's extent.
 double LineToMapSegmentChi2(const LandmarkState& line, const Segment2& map_segment, double sigma_m,
                             const AssociationOptions& options, Segment2* clipped = nullptr);
 

@@ -247,6 +247,7 @@ void GraphLocalizer::AssociateToMap(Timestamp t, const Eigen::Matrix3d& pose_cov
   AssociationOptions map_line_options = options_.association;
   map_line_options.line_extent_margin_m = options_.map_line_extent_margin_m;
   map_line_options.line_max_angle_rad = options_.map_line_max_angle_rad;
+  map_line_options.line_min_coverage = options_.map_line_min_coverage;
   std::array<KindCandidates, 2> candidates;  // Decided alone.
   std::array<KindCandidates, 2> radar_candidates;  // Decided by the consensus.
   const std::array<ObservationKind, 2> kinds = {ObservationKind::kPoint, ObservationKind::kLine};

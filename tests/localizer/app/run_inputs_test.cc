@@ -183,5 +183,35 @@ TEST_F(RunInputsRegistration, CalibrateCommandWritesTheRegistrationCalibration) 
   EXPECT_EQ(WEXITSTATUS(std::system(bad.c_str())), 2);
 }
 
+// Bad options of the registration reference are refused by name, also by LoadRunInputs.
+TEST_F(RunInputsRegistration, BadRegistrationOptionsAreNamed) {
+  EXPECT_TRUE(RegistrationCalibrationOptions{}.Validate().ok());
+  RegistrationCalibrationOptions options;
+  options.rounds = 0;
+  EXPECT_NE(options.Validate().message().find("rounds"), std::string::npos);
+  options = {};
+  options.registration.gates_m.clear();
+  EXPECT_NE(options.Validate().message().find("ScanRegistrationOptions"), std::string::npos);
+  options = {};
+  options.drift.min_pairs = 1;
+  EXPECT_NE(options.Validate().message().find("OdometryDriftOptions"), std::string::npos);
+  options = {};
+  options.side_velocity.min_samples = 0;
+  EXPECT_NE(options.Validate().message().find("side velocity"), std::string::npos);
+
+  auto log = io::DriveLog::Open(*dir_ + "/drive");
+  ASSERT_TRUE(log.ok());
+  auto projection = Projection::LocalTransverseMercator(log->info().origin);
+  ASSERT_TRUE(projection.ok());
+  auto sensors = SensorSelection::Parse("radar");
+  ASSERT_TRUE(sensors.ok());
+  RunInputOptions run_options;
+  run_options.registration.lag_windows = 0;
+  std::ostringstream progress;
+  const auto in = LoadRunInputs(*log, *sensors, **projection, run_options, progress);
+  ASSERT_FALSE(in.ok());
+  EXPECT_NE(in.status().message().find("lag_windows"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace rl::app

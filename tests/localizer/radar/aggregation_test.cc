@@ -1,5 +1,6 @@
 #include "localizer/radar/aggregation.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -146,6 +147,49 @@ TEST(Aggregation, IgnoresNonRadarsAndScansWithoutMotion) {
   EXPECT_EQ(window.num_scans, 0);
   EXPECT_EQ(window.num_without_motion, 1);
   EXPECT_TRUE(window.points.empty());
+}
+
+// A radar whose stamps run 60 ms behind the vehicle clock: with its time_offset_s in the
+// corrections, the window takes the scans by their vehicle-clock time and compensates them from
+// there, so the static world lands where it is; without, the points are displaced by the
+// vehicle's travel over the offset (0.72 m at 12 m/s).
+TEST(Aggregation, TimeOffsetPutsScansOnTheVehicleClock) {
+  const DriveInfo info = TwoRadars();
+  const double vx = 12.0, vy = 0.0, w = 0.3, offset_s = 0.06;
+  const MotionStream motion = ConstantTwist(vx, vy, w, 0.0, 1.0);
+  const Eigen::Vector2d landmark(30.0, 4.0);
+  std::vector<RadarScan> scans;
+  for (int k = 0; k < 8; ++k) {
+    const double t_vehicle = 0.05 + 0.06 * k;  // 0.05 .. 0.47 on the vehicle clock.
+    scans.push_back({Timestamp(t_vehicle - offset_s), SensorId(1),
+                     {Observe(landmark, info.sensors[0], t_vehicle, vx, vy, w)}});
+  }
+  AggregationOptions options;
+  options.corrections.push_back({SensorId(1), 1.0, 1.0, offset_s});
+  ASSERT_TRUE(options.Validate().ok());
+  const Timestamp t_end(0.5);
+  // (0.1, 0.5] on the vehicle clock: 0.11 .. 0.47, seven scans stamped 0.05 .. 0.41; by their
+  // stamps alone only six would be in.
+  const std::vector<RadarScan> in_window = ScansOfWindow(scans, t_end, options);
+  ASSERT_EQ(in_window.size(), 7u);
+  EXPECT_NEAR(in_window.front().t.seconds, 0.05, 1e-12);
+  const AggregatedWindow window = AggregateWindow(in_window, info, motion, t_end, options);
+  EXPECT_EQ(window.num_scans, 7);
+  EXPECT_EQ(window.num_static, 7);
+  const Eigen::Vector2d truth = SE2::FromTwist(vx, vy, w, t_end.seconds).Inverse() * landmark;
+  for (const AggregatedPoint& p : window.points) {
+    EXPECT_NEAR((p.p_in_vehicle - truth).norm(), 0.0, 1e-9);
+    EXPECT_NEAR(p.doppler_residual_mps, 0.0, 1e-9);
+    EXPECT_GT(p.t.seconds, 0.1);
+  }
+  // Without the offset the same scans are compensated from the wrong times.
+  const AggregatedWindow stale = AggregateWindow(in_window, info, motion, t_end, AggregationOptions{});
+  double worst_m = 0.0;
+  for (const AggregatedPoint& p : stale.points) worst_m = std::max(worst_m, (p.p_in_vehicle - truth).norm());
+  EXPECT_GT(worst_m, 0.5);
+  // A bad offset is refused by Validate.
+  options.corrections[0].time_offset_s = std::nan("");
+  EXPECT_FALSE(options.Validate().ok());
 }
 
 TEST(Aggregation, WindowEndsStepByTheStride) {

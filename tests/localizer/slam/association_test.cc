@@ -74,5 +74,23 @@ TEST(LineToMapSegmentChi2, ClipsTheMapSegmentToTheObservedExtent) {
   EXPECT_NEAR(clipped.b.x(), 14.0, 0.05);
 }
 
+TEST(LineToMapSegmentChi2, RefusesAShortMapWallUnderALongLandmark) {
+  // A 40 m landmark line (a facade chain) over a 10 m map wall: 14 m of it within the 2 m
+  // margin, 0.35 of its extent. Refused at a minimum coverage of 0.4, matched without one.
+  const LandmarkState long_line = Wall({0, 0}, {40, 0});
+  const Segment2 short_wall{{12, 0.1}, {22, 0.1}};
+  AssociationOptions options;
+  options.line_extent_margin_m = 2.0;
+  EXPECT_LT(LineToMapSegmentChi2(long_line, short_wall, 0.1, options), 2.0);
+  options.line_min_coverage = 0.4;
+  EXPECT_TRUE(std::isinf(LineToMapSegmentChi2(long_line, short_wall, 0.1, options)));
+  // A 20 m map wall covers 24 m of it (0.6): matched.
+  EXPECT_LT(LineToMapSegmentChi2(long_line, Segment2{{12, 0.1}, {32, 0.1}}, 0.1, options), 2.0);
+  // A short landmark inside a long wall is always covered.
+  EXPECT_LT(LineToMapSegmentChi2(Wall({15, 0}, {18, 0}), short_wall, 0.1, options), 2.0);
+  options.line_min_coverage = 1.5;
+  EXPECT_FALSE(options.Validate().ok());
+}
+
 }  // namespace
 }  // namespace rl::slam
