@@ -104,8 +104,8 @@ int RunRunCommand(int argc, const char* const* argv) {
                   "0,0: the fit's sigma alone)");
   flags.AddString("map-line-gate", &args.map_line_gate,
                   "M,DEG,F: map association of landmark lines: the map segment must overlap the line's extent within "
-                  "M metres, differ in direction by at most DEG degrees, and cover at least the fraction F of the "
-                  "line's extent (default 2,5.7,0)");
+                  "M metres, differ in direction by at most DEG degrees, and, with the map segments that continue it, "
+                  "cover at least the fraction F of the line's extent (default 2,2.9,0.4; 2,5.7,0: overlap only)");
   flags.AddString("radar-bias", &args.radar_bias,
                   "K,DELTA: 1-sigma priors of the radar odometry's systematic errors, estimated as a state of the graph "
                   "from the landmarks (what self-calibration cannot see): yaw rate k vx (K in deg/s per m/s) and side "

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Cholesky>
 
@@ -15,9 +18,6 @@ Status AssociationOptions::Validate() const {
     return InvalidArgumentError("association: line_max_angle_rad must be in (0, pi/2)");
   }
   if (line_extent_margin_m < 0.0) return InvalidArgumentError("association: line_extent_margin_m < 0");
-  if (!(line_min_coverage >= 0.0 && line_min_coverage <= 1.0)) {
-    return InvalidArgumentError("association: line_min_coverage must be in [0, 1]");
-  }
   return Status::Ok();
 }
 
@@ -107,12 +107,6 @@ double LineToMapSegmentChi2(const LandmarkState& line, const Segment2& m, double
     return std::numeric_limits<double>::infinity();
   }
   const double lo = std::min(sa, sb), hi = std::max(sa, sb);
-  const double extent = line.extent_max_m - line.extent_min_m;
-  if (options.line_min_coverage > 0.0 && extent > 0.0) {
-    const double covered = std::min(hi + options.line_extent_margin_m, line.extent_max_m) -
-                           std::max(lo - options.line_extent_margin_m, line.extent_min_m);
-    if (covered < options.line_min_coverage * extent) return std::numeric_limits<double>::infinity();
-  }
   // Clip the map segment to the landmark's extent (at least 1 m long where the map allows).
   double c0 = std::max(lo, line.extent_min_m), c1 = std::min(hi, line.extent_max_m);
   if (c1 - c0 < 1.0) {
@@ -129,6 +123,35 @@ double LineToMapSegmentChi2(const LandmarkState& line, const Segment2& m, double
   const Eigen::Vector2d n = LineNormal(theta);
   const double ea = n.dot(c.a) - dist, eb = n.dot(c.b) - dist;
   return 0.5 * (ea * ea + eb * eb) / (sigma_m * sigma_m);
+}
+
+double LineCoverage(const LandmarkState& line, const Segment2& segment, const std::vector<Segment2>& others,
+                    double margin_m, double collinear_m) {
+  const double extent = line.extent_max_m - line.extent_min_m;
+  if (!(extent > 0.0)) return 1.0;
+  const Eigen::Vector2d n = segment.Normal();
+  auto on_line = [&](const Eigen::Vector2d& p) { return std::abs(n.dot(p - segment.a)) <= collinear_m; };
+  // The intervals along the landmark's direction, clipped to its extent, then their union.
+  std::vector<std::pair<double, double>> intervals;
+  auto add = [&](const Segment2& s) {
+    double a = Along(line, s.a), b = Along(line, s.b);
+    if (a > b) std::swap(a, b);
+    a = std::max(a - margin_m, line.extent_min_m);
+    b = std::min(b + margin_m, line.extent_max_m);
+    if (b > a) intervals.emplace_back(a, b);
+  };
+  add(segment);
+  for (const Segment2& s : others) {
+    if (on_line(s.a) && on_line(s.b)) add(s);
+  }
+  std::sort(intervals.begin(), intervals.end());
+  double covered = 0.0, end = -std::numeric_limits<double>::infinity();
+  for (const auto& [a, b] : intervals) {
+    if (b <= end) continue;
+    covered += b - std::max(a, end);
+    end = b;
+  }
+  return covered / extent;
 }
 
 }  // namespace rl::slam

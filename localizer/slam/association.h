@@ -24,9 +24,6 @@ struct AssociationOptions {
   double ambiguity_margin_chi2 = 4.0; // Runner-up must be this much worse (chi2 units).
   double line_max_angle_rad = 0.2;    // Lines must be near parallel.
   double line_extent_margin_m = 5.0;  // A line observation must overlap the landmark's extent +- this.
-  // LineToMapSegmentChi2: the map segment (+- line_extent_margin_m) must cover at least this
-  // fraction of the landmark's extent. 0: any overlap.
-  double line_min_coverage = 0.0;
   Status Validate() const;
 };
 
@@ -60,9 +57,15 @@ double SegmentToLineChi2(const Segment2& segment, const LandmarkState& line, dou
                          const AssociationOptions& options);
 
 // Squared distance of a line landmark to a map segment, across the line, with the map segment
-// clipped to the landmark's extent; infinity when not near-parallel, not overlapping, or
-// covering less than line_min_coverage of the landmark's extent.
+// clipped to the landmark's extent; infinity when not near-parallel or not overlapping.
 double LineToMapSegmentChi2(const LandmarkState& line, const Segment2& map_segment, double sigma_m,
                             const AssociationOptions& options, Segment2* clipped = nullptr);
+
+// The fraction of a line landmark's extent that `segment` and the segments of `others` that
+// continue it cover, each extended by `margin_m` at both ends. A segment of `others` continues
+// `segment` when both its end points lie within `collinear_m` of the segment's infinite line:
+// a facade of several buildings or a row of containers is one straight wall in the map's parts.
+double LineCoverage(const LandmarkState& line, const Segment2& segment, const std::vector<Segment2>& others,
+                    double margin_m, double collinear_m);
 
 }  // namespace rl::slam

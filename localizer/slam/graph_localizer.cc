@@ -35,8 +35,8 @@ Status GraphLocalizerOptions::Validate() const {
       return InvalidArgumentError("graph localizer: sigmas, radii, windows and thresholds must be positive");
     }
   }
-  if (!(map_line_min_coverage >= 0.0 && map_line_min_coverage <= 1.0)) {
-    return InvalidArgumentError("graph localizer: map_line_min_coverage must be in [0, 1]");
+  if (!(map_line_min_coverage >= 0.0 && map_line_min_coverage <= 1.0) || !(map_line_chain_m >= 0.0)) {
+    return InvalidArgumentError("graph localizer: map_line_min_coverage must be in [0, 1], map_line_chain_m >= 0");
   }
   if (radar_sigma_per_m < 0 || lidar_sigma_per_m < 0 || camera_sigma_per_m < 0 || map_model_sigma_m < 0) {
     return InvalidArgumentError("graph localizer: range-dependent sigmas must be >= 0");

@@ -247,7 +247,6 @@ void GraphLocalizer::AssociateToMap(Timestamp t, const Eigen::Matrix3d& pose_cov
   AssociationOptions map_line_options = options_.association;
   map_line_options.line_extent_margin_m = options_.map_line_extent_margin_m;
   map_line_options.line_max_angle_rad = options_.map_line_max_angle_rad;
-  map_line_options.line_min_coverage = options_.map_line_min_coverage;
   std::array<KindCandidates, 2> candidates;  // Decided alone.
   std::array<KindCandidates, 2> radar_candidates;  // Decided by the consensus.
   const std::array<ObservationKind, 2> kinds = {ObservationKind::kPoint, ObservationKind::kLine};
@@ -271,7 +270,12 @@ void GraphLocalizer::AssociateToMap(Timestamp t, const Eigen::Matrix3d& pose_cov
         center = 0.5 * (e0 + e1);
         radius += 0.5 * (e1 - e0).norm();
       }
-      for (const MapCandidate& c : map_->Query(center, radius, MapClassesFor(s))) {
+      const std::vector<MapCandidate> nearby = map_->Query(center, radius, MapClassesFor(s));
+      std::vector<Segment2> nearby_segments;
+      if (kind == ObservationKind::kLine) {
+        for (const MapCandidate& c : nearby) nearby_segments.push_back(map_->SegmentOf(c));
+      }
+      for (const MapCandidate& c : nearby) {
         if (map_blacklist_.count({id, c.landmark_index})) continue;
         auto holder = map_holder_.find(c.landmark_index);
         if (kind == ObservationKind::kPoint && holder != map_holder_.end() && holder->second != id &&
@@ -284,7 +288,13 @@ void GraphLocalizer::AssociateToMap(Timestamp t, const Eigen::Matrix3d& pose_cov
           chi2 = PointChi2(s.value, lm_var * Eigen::Matrix2d::Identity(), map_->SegmentOf(c).a,
                            map_var * Eigen::Matrix2d::Identity());
         } else {
-          chi2 = LineToMapSegmentChi2(s, map_->SegmentOf(c), std::sqrt(lm_var + map_var), map_line_options);
+          const Segment2 segment = map_->SegmentOf(c);
+          chi2 = LineToMapSegmentChi2(s, segment, std::sqrt(lm_var + map_var), map_line_options);
+          if (std::isfinite(chi2) && options_.map_line_min_coverage > 0.0 &&
+              LineCoverage(s, segment, nearby_segments, options_.map_line_extent_margin_m,
+                           options_.map_line_chain_m) < options_.map_line_min_coverage) {
+            continue;
+          }
         }
         if (!(chi2 <= options_.association.gate_chi2)) continue;
         // One pair per map landmark (the best of its segments).

@@ -74,22 +74,19 @@ TEST(LineToMapSegmentChi2, ClipsTheMapSegmentToTheObservedExtent) {
   EXPECT_NEAR(clipped.b.x(), 14.0, 0.05);
 }
 
-TEST(LineToMapSegmentChi2, RefusesAShortMapWallUnderALongLandmark) {
-  // A 40 m landmark line (a facade chain) over a 10 m map wall: 14 m of it within the 2 m
-  // margin, 0.35 of its extent. Refused at a minimum coverage of 0.4, matched without one.
+TEST(LineCoverage, CountsTheMapSegmentsThatContinueTheWall) {
+  // A 40 m landmark line (a facade) over a 10 m map wall: 14 m of it within the 2 m margin.
   const LandmarkState long_line = Wall({0, 0}, {40, 0});
   const Segment2 short_wall{{12, 0.1}, {22, 0.1}};
-  AssociationOptions options;
-  options.line_extent_margin_m = 2.0;
-  EXPECT_LT(LineToMapSegmentChi2(long_line, short_wall, 0.1, options), 2.0);
-  options.line_min_coverage = 0.4;
-  EXPECT_TRUE(std::isinf(LineToMapSegmentChi2(long_line, short_wall, 0.1, options)));
-  // A 20 m map wall covers 24 m of it (0.6): matched.
-  EXPECT_LT(LineToMapSegmentChi2(long_line, Segment2{{12, 0.1}, {32, 0.1}}, 0.1, options), 2.0);
-  // A short landmark inside a long wall is always covered.
-  EXPECT_LT(LineToMapSegmentChi2(Wall({15, 0}, {18, 0}), short_wall, 0.1, options), 2.0);
-  options.line_min_coverage = 1.5;
-  EXPECT_FALSE(options.Validate().ok());
+  EXPECT_NEAR(LineCoverage(long_line, short_wall, {}, 2.0, 0.3), 14.0 / 40.0, 1e-9);
+  // The next buildings of the facade continue it (within 0.3 m of its line): 10-36 m covered.
+  const std::vector<Segment2> facade = {{{22, 0.1}, {30, 0.2}}, {{30.5, 0.0}, {34, 0.15}}};
+  EXPECT_NEAR(LineCoverage(long_line, short_wall, facade, 2.0, 0.3), 26.0 / 40.0, 1e-9);
+  // A wall 1 m behind, or across, does not continue it; overlapping parts count once.
+  const std::vector<Segment2> others = {{{22, 1.1}, {40, 1.1}}, {{25, -5}, {25, 5}}, {{14, 0.1}, {20, 0.1}}};
+  EXPECT_NEAR(LineCoverage(long_line, short_wall, others, 2.0, 0.3), 14.0 / 40.0, 1e-9);
+  // A short landmark inside a long wall is covered in full.
+  EXPECT_NEAR(LineCoverage(Wall({15, 0}, {18, 0}), short_wall, {}, 2.0, 0.3), 1.0, 1e-9);
 }
 
 }  // namespace
