@@ -104,8 +104,9 @@ int RunRunCommand(int argc, const char* const* argv) {
                   "0,0: the fit's sigma alone)");
   flags.AddString("map-line-gate", &args.map_line_gate,
                   "M,DEG,F: map association of landmark lines: the map segment must overlap the line's extent within "
-                  "M metres, differ in direction by at most DEG degrees, and, with the map segments that continue it, "
-                  "cover at least the fraction F of the line's extent (default 2,2.9,0.4; 2,5.7,0: overlap only)");
+                  "M metres; radar lines must also differ in direction by at most DEG degrees and, with the map "
+                  "segments that continue it, cover at least the fraction F of their extent (lidar and camera lines: "
+                  "5.7 deg, any overlap) (default 2,2.9,0.4; 2,5.7,0: overlap only)");
   flags.AddString("radar-bias", &args.radar_bias,
                   "K,DELTA: 1-sigma priors of the radar odometry's systematic errors, estimated as a state of the graph "
                   "from the landmarks (what self-calibration cannot see): yaw rate k vx (K in deg/s per m/s) and side "
@@ -185,8 +186,8 @@ int RunRunCommand(int argc, const char* const* argv) {
       return fail(InvalidArgumentError("--map-line-gate: M must be in [0, 50] m, DEG in (0, 90) deg, F in [0, 1]"));
     }
     options.map_line_extent_margin_m = (*v)[0];
-    options.map_line_max_angle_rad = (*v)[1] * M_PI / 180.0;
-    options.map_line_min_coverage = (*v)[2];
+    options.radar_map_line_max_angle_rad = (*v)[1] * M_PI / 180.0;
+    options.radar_map_line_min_coverage = (*v)[2];
   }
   if (!args.radar_bias.empty()) {
     auto v = ParseNumberList(args.radar_bias, "--radar-bias", 2);

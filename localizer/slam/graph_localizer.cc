@@ -35,8 +35,12 @@ Status GraphLocalizerOptions::Validate() const {
       return InvalidArgumentError("graph localizer: sigmas, radii, windows and thresholds must be positive");
     }
   }
-  if (!(map_line_min_coverage >= 0.0 && map_line_min_coverage <= 1.0) || !(map_line_chain_m >= 0.0)) {
-    return InvalidArgumentError("graph localizer: map_line_min_coverage must be in [0, 1], map_line_chain_m >= 0");
+  if (!(radar_map_line_min_coverage >= 0.0 && radar_map_line_min_coverage <= 1.0) || !(map_line_chain_m >= 0.0) ||
+      !(map_line_max_angle_rad > 0.0 && map_line_max_angle_rad < M_PI / 2) ||
+      !(radar_map_line_max_angle_rad > 0.0 && radar_map_line_max_angle_rad < M_PI / 2)) {
+    return InvalidArgumentError(
+        "graph localizer: radar_map_line_min_coverage must be in [0, 1], map_line_chain_m >= 0, line angles in "
+        "(0, pi/2)");
   }
   if (radar_sigma_per_m < 0 || lidar_sigma_per_m < 0 || camera_sigma_per_m < 0 || map_model_sigma_m < 0) {
     return InvalidArgumentError("graph localizer: range-dependent sigmas must be >= 0");

@@ -99,13 +99,18 @@ struct GraphLocalizerOptions {
   // Map association of landmark lines: the map segment must overlap the landmark's extent
   // within this margin (m), and their directions differ by at most this angle (rad).
   double map_line_extent_margin_m = 2.0;
-  double map_line_max_angle_rad = 0.05;
-  // ... and, with the map segments that continue it (end points within map_line_chain_m of its
-  // line: the buildings of a facade, a row of containers), cover at least this fraction of the
+  double map_line_max_angle_rad = 0.1;
+  // Radar-first line states (no class; aggregated over many windows, they grow over several
+  // structures): directions within radar_map_line_max_angle_rad, and the map segment with the
+  // segments that continue it (end points within map_line_chain_m of its line: the buildings of
+  // a facade, a row of containers) must cover at least radar_map_line_min_coverage of the
   // landmark's extent: a radar line that runs far beyond a short map wall and its continuation
   // is another, longer structure (a fence or parked cars beside the wall) and pulls the heading
-  // toward the short wall's direction. 0: any overlap.
-  double map_line_min_coverage = 0.4;
+  // toward the short wall's direction. 0: any overlap. Lidar and camera lines (classed, cm
+  // precision) keep the test above: with these gates a lidar + camera drive (seed 11, 40 s)
+  // went from 0.062 / 0.093 to 0.054 / 0.322 m.
+  double radar_map_line_max_angle_rad = 0.05;
+  double radar_map_line_min_coverage = 0.4;
   double map_line_chain_m = 0.3;
   double map_consistency_chi2 = 25.0;    // After a solve, a map prior worse than this is dropped.
   int confirm_observations = 3;          // Landmarks seen fewer times are forgotten when they leave.

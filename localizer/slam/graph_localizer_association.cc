@@ -247,6 +247,8 @@ void GraphLocalizer::AssociateToMap(Timestamp t, const Eigen::Matrix3d& pose_cov
   AssociationOptions map_line_options = options_.association;
   map_line_options.line_extent_margin_m = options_.map_line_extent_margin_m;
   map_line_options.line_max_angle_rad = options_.map_line_max_angle_rad;
+  AssociationOptions radar_map_line_options = map_line_options;
+  radar_map_line_options.line_max_angle_rad = options_.radar_map_line_max_angle_rad;
   std::array<KindCandidates, 2> candidates;  // Decided alone.
   std::array<KindCandidates, 2> radar_candidates;  // Decided by the consensus.
   const std::array<ObservationKind, 2> kinds = {ObservationKind::kPoint, ObservationKind::kLine};
@@ -289,10 +291,12 @@ void GraphLocalizer::AssociateToMap(Timestamp t, const Eigen::Matrix3d& pose_cov
                            map_var * Eigen::Matrix2d::Identity());
         } else {
           const Segment2 segment = map_->SegmentOf(c);
-          chi2 = LineToMapSegmentChi2(s, segment, std::sqrt(lm_var + map_var), map_line_options);
-          if (std::isfinite(chi2) && options_.map_line_min_coverage > 0.0 &&
+          const bool radar_line = s.first_source == MeasurementSource::kRadar && !s.landmark_class;
+          chi2 = LineToMapSegmentChi2(s, segment, std::sqrt(lm_var + map_var),
+                                      radar_line ? radar_map_line_options : map_line_options);
+          if (radar_line && std::isfinite(chi2) && options_.radar_map_line_min_coverage > 0.0 &&
               LineCoverage(s, segment, nearby_segments, options_.map_line_extent_margin_m,
-                           options_.map_line_chain_m) < options_.map_line_min_coverage) {
+                           options_.map_line_chain_m) < options_.radar_map_line_min_coverage) {
             continue;
           }
         }
