@@ -147,6 +147,13 @@ OdometryPass RunOdometry(const std::vector<RadarScan>& scans, const std::vector<
 
 // Radar odometry (paper Sec. III-B) over all scans at its output rate, with the offline
 // self-calibration (Step 3b) when asked. `sensors` receives the mountings used.
+// The registration reference's options, its windows those of the features.
+RegistrationCalibrationOptions RegistrationOptionsOf(const RunInputOptions& options) {
+  RegistrationCalibrationOptions out = options.registration;
+  out.window_s = options.feature_window_s;
+  return out;
+}
+
 Status ComputeRadarOdometry(const io::DriveLog& log, const std::vector<RadarScan>& scans,
                             const RunInputOptions& options, const radar::WheelReference* wheel_reference,
                             RunInputs* in, std::vector<radar::RadarSensor>* sensors, std::ostream& progress) {
@@ -211,8 +218,8 @@ Status ComputeRadarOdometry(const io::DriveLog& log, const std::vector<RadarScan
       in->radar_calibrated = true;
       in->notes.push_back("radar: mountings self-calibrated (Step 3b offline, radar odometry as reference)");
       if (options.radar_calibration_reference_registration) {
-        RegistrationCalibrationOptions registration_options = options.registration;
-        registration_options.window_s = options.feature_window_s;  // Validated by LoadRunInputs.
+        // Validated by LoadRunInputs.
+        const RegistrationCalibrationOptions registration_options = RegistrationOptionsOf(options);
         const RegistrationCalibration registered = CalibrateAgainstRegistration(
             log.info(), scans, *sensors, pass.samples,
             [&](const std::vector<radar::RadarSensor>& s) {
@@ -317,9 +324,7 @@ StatusOr<RunInputs> LoadRunInputs(const io::DriveLog& log, const SensorSelection
                                   const Projection& projection, const RunInputOptions& options,
                                   std::ostream& progress) {
   if (options.radar_calibration_reference_registration) {
-    RegistrationCalibrationOptions registration_options = options.registration;
-    registration_options.window_s = options.feature_window_s;
-    RL_RETURN_IF_ERROR(registration_options.Validate());
+    RL_RETURN_IF_ERROR(RegistrationOptionsOf(options).Validate());
   }
   RunInputs in;
   PhaseClock clock(&in.phases);
